@@ -76,29 +76,27 @@ def _scenario(args):
     return sc
 
 
-def node_overrides(node_params: Optional[Dict[str, Dict[str, object]]]) -> Dict[str, dict]:
+def node_overrides(sc, node_params: Optional[Dict[str, Dict[str, object]]]) -> Dict[str, dict]:
     """ROS parameters given per node (``--node-param``) -> component factory arguments.
 
-    The launcher builds each component with these, exactly as the node does
-    from its ROS parameters, so ``params.yaml`` records what actually ran.
+    A node passes its start-up values that are block parameters (schema entries
+    and selections) to the block's factory under the same names; the launcher
+    builds each component the same way, so ``params.yaml`` records what ran.
+    Node-level parameters (``lockstep``, ``diagnostics_period``, ...) do not
+    reach a factory.
     """
+    from windftc_interfaces.component import block_values
+    from windftc_interfaces.diagram import build_component
+
+    from .sim import scenario_diagram
+
     out: Dict[str, dict] = {}
+    dia = scenario_diagram(sc)
     for node, values in (node_params or {}).items():
-        v = dict(values)
-        if node == "pitch_controller":
-            kw: dict = {}
-            if "algorithm" in v:
-                kw["algorithm"] = v.pop("algorithm")
-            gains = {k.split(".")[-1]: x for k, x in v.items()
-                     if "." not in k or k.split(".")[0] == kw.get("algorithm", k.split(".")[0])}
-            if gains:
-                kw["gains"] = gains
-            out[node] = kw
-        elif node in ("torque_controller", "sensor_observer"):
-            out[node] = {"values": v}
-        elif node == "fault_injector":
-            out[node] = v
-        # plant: its ROS parameters steer the run (lockstep, duration), not the model
+        if node not in dia.names or dia.block(node).update_inputs:
+            continue  # the plant's ROS parameters steer the run, not the model
+        known = block_values(build_component(dia.block(node), sc))
+        out[node] = {k: v for k, v in values.items() if k in known}
     return out
 
 
@@ -119,14 +117,14 @@ def _params(sc, node_params: Optional[Dict[str, Dict[str, object]]] = None) -> d
     if scenario_diagram(sc).name == "ch5":
         from .metrics_ch5 import params_snapshot
 
-        return params_snapshot(sc, node_overrides(node_params))
+        return params_snapshot(sc, node_overrides(sc, node_params))
     if scenario_diagram(sc).name == "ch6":
         from .metrics_ch6 import params_snapshot as ch6_snapshot
 
-        return ch6_snapshot(sc, node_overrides(node_params))
+        return ch6_snapshot(sc, node_overrides(sc, node_params))
     base = Path(sc.source).parent if sc.source else None
     tp = TurbineParams.load(resolve_turbine_file(sc.turbine, base)).as_dict()
-    over = node_overrides(node_params)
+    over = node_overrides(sc, node_params)
     effective = {}
     for b in scenario_diagram(sc).blocks:
         if b.name == "plant":

@@ -1,15 +1,12 @@
-"""Node of the chapter-6 diagram block 'dfig_current_controller' (generic :class:`~windftc_interfaces.blocknode.BlockNode`)."""
-import sys
+"""DFIG rotor-current controller: FTSMC or FSMC.
 
+Block ``dfig_current_controller`` of diagram ``ch6`` run by the one generic node
+(:class:`windftc_interfaces.blocknode.BlockNode`): its parameters are the
+block's schema, see ``docs/interfaces.md``.
+"""
 from windftc_interfaces.blocknode import block_main
 
-_main = block_main("dfig_current_controller")
-
-
-def main(args=None) -> int:
-    """Run the chapter-6 block 'dfig_current_controller' as a node."""
-    return _main(args)
-
+main = block_main("ch6", "dfig_current_controller")
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

@@ -1,15 +1,12 @@
-"""Node of the chapter-6 diagram block 'dfig_current_observer' (generic :class:`~windftc_interfaces.blocknode.BlockNode`)."""
-import sys
+"""DFIG rotor-current observer: ASE (O1) or SMO (O2).
 
+Block ``dfig_current_observer`` of diagram ``ch6`` run by the one generic node
+(:class:`windftc_interfaces.blocknode.BlockNode`): its parameters are the
+block's schema, see ``docs/interfaces.md``.
+"""
 from windftc_interfaces.blocknode import block_main
 
-_main = block_main("dfig_current_observer")
-
-
-def main(args=None) -> int:
-    """Run the chapter-6 block 'dfig_current_observer' as a node."""
-    return _main(args)
-
+main = block_main("ch6", "dfig_current_observer")
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

@@ -100,12 +100,18 @@ class _ObserverBlock:
 class AseBlock(_ObserverBlock, AlgebraicEstimator):
     """O1 as the ``dfig_current_observer`` block."""
 
+    def selections(self):
+        return {"kind": "ase"}
+
     NAME = "dfig_current_observer"
     output_kernel = staticmethod(ase_block_output)
 
 
 class SmoBlock(_ObserverBlock, SlidingModeObserver):
     """O2 as the ``dfig_current_observer`` block."""
+
+    def selections(self):
+        return {"kind": "smo"}
 
     NAME = "dfig_current_observer"
     output_kernel = staticmethod(smo_block_output)
@@ -133,6 +139,9 @@ def observer_component(scenario, kind: str = None, **overrides) -> Component:
 # ------------------------------------------------------------------ current controller
 class CurrentBlock(CurrentController):
     NAME = "dfig_current_controller"
+
+    def selections(self):
+        return {"kind": self.kind}
 
 
 def current_component(scenario, kind: str = None, **overrides) -> CurrentController:

@@ -75,7 +75,8 @@ def _base(scenario) -> Optional[Path]:
 
 # ------------------------------------------------------------------ components
 def _pitch(controllers: Mapping[str, Any], dt: float, base: Optional[Path], file,
-           algorithm: Optional[str] = None, gains: Optional[Mapping[str, Any]] = None) -> PitchComponent:
+           algorithm: Optional[str] = None, gains: Optional[Mapping[str, Any]] = None,
+           envelope: Optional[Mapping[str, Any]] = None) -> PitchComponent:
     c = controllers_config(controllers, file)["pitch"]
     algo = algorithm or c["algorithm"]
     if algo not in LAW_PARAMS:
@@ -85,7 +86,7 @@ def _pitch(controllers: Mapping[str, Any], dt: float, base: Optional[Path], file
     scenario_gains = c.get("gains") if algo == c["algorithm"] else None
     values = LAW_PARAMS[algo].resolve(file_preset(pfile, algo), scenario_gains, gains,
                                       file=file, prefix="controllers.pitch.gains")
-    env = envelope_file_values(pfile)
+    env = {**envelope_file_values(pfile), **dict(envelope or {})}
     if abs(env["dt"] - dt) > 1e-12:
         raise ConfigError(file, "dt", f"pitch gains hold at dt={env['dt']:g} s, scenario has {dt:g} s")
     comp = PitchComponent(algo, LAW_PARAMS[algo].to_si(values), PITCH_ENVELOPE.to_si(env))
@@ -115,27 +116,35 @@ def _observer(controllers: Mapping[str, Any], base: Optional[Path], file,
 
 
 def pitch_component(scenario, algorithm: Optional[str] = None,
-                    gains: Optional[Mapping[str, Any]] = None) -> PitchComponent:
+                    gains: Optional[Mapping[str, Any]] = None, **params: Any) -> PitchComponent:
     """The scenario's pitch controller, reset.
 
-    ``algorithm`` overrides ``controllers.pitch.algorithm``; ``gains`` (file
-    units, e.g. the pitch node's ROS parameters) override the preset and the
-    scenario's gains.  Read back with ``component.effective_params()``.
+    ``algorithm`` overrides ``controllers.pitch.algorithm``; ``gains`` and
+    ``params`` (file units, e.g. the pitch node's ROS parameters: law gains
+    or envelope entries by their schema names) override the preset and the
+    scenario's values.  Read back with ``component.effective_params()``.
     """
-    return _pitch(scenario.controllers, scenario.dt, _base(scenario), scenario.source, algorithm, gains)
+    g = {**dict(gains or {}), **{k: v for k, v in params.items() if k not in PITCH_ENVELOPE}}
+    env = {k: v for k, v in params.items() if k in PITCH_ENVELOPE}
+    return _pitch(scenario.controllers, scenario.dt, _base(scenario), scenario.source, algorithm,
+                  g or None, env)
 
 
-def torque_component(scenario, values: Optional[Mapping[str, Any]] = None) -> TorqueComponent:
+def torque_component(scenario, values: Optional[Mapping[str, Any]] = None, **params: Any) -> TorqueComponent:
     """The scenario's torque controller (at the scenario's ``dt``), reset.
 
-    ``values`` (file units) override entries of the parameter file.
+    ``values`` / ``params`` (file units) override entries of the parameter file.
     """
-    return _torque(scenario.controllers, scenario.dt, _base(scenario), scenario.source, values)
+    if "dt" in params and abs(float(params["dt"]) - scenario.dt) > 1e-15:
+        raise ValueError(f"dt is the scenario's ({scenario.dt:g} s)")
+    return _torque(scenario.controllers, scenario.dt, _base(scenario), scenario.source,
+                   {**dict(values or {}), **params})
 
 
-def observer_component(scenario, values: Optional[Mapping[str, Any]] = None):
+def observer_component(scenario, values: Optional[Mapping[str, Any]] = None, **params: Any):
     """The scenario's sensor observer (or the pass-through one when disabled), reset."""
-    return _observer(scenario.controllers, _base(scenario), scenario.source, values)
+    return _observer(scenario.controllers, _base(scenario), scenario.source,
+                     {**dict(values or {}), **params})
 
 
 # ------------------------------------------------------------ tuple adapters

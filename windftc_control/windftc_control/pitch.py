@@ -382,6 +382,11 @@ class PitchComponent(Component):
         """The law's parameters in SI."""
         return {k: self._values[k] for k in self.law_schema}
 
+    def selections(self) -> Dict[str, str]:
+        """The law and its operator choices (string parameters of the law's schema)."""
+        return {"algorithm": self.algorithm,
+                **{k: str(self._values[k]) for k, p in self.law_schema.items() if p.kind == "str"}}
+
     def effective_params(self) -> Dict[str, Any]:
         """The parameters in effect, in file units (``algorithm``, envelope, ``gains``)."""
         v = {**self._values, **{n: self._params[i] for i, n in enumerate(self.SCHEMA.numeric)}}

@@ -129,6 +129,9 @@ class Region2Controller(Component):
                                1.0 if wind == "estimated" else 0.0])
         self._work = np.zeros(10)
 
+    def selections(self) -> Dict[str, str]:
+        return {"algorithm": self.algorithm, "wind": self.wind, "speed": self.speed}
+
     def arrays(self) -> Tuple[np.ndarray, ...]:
         s, p = self.law.arrays()[:2]
         return s, p, self._w1, self._w2, self._mode, self._work
@@ -165,11 +168,11 @@ class WindEstimatorBlock(Component):
 
 def region2_component(scenario, algorithm: Optional[str] = None, wind: Optional[str] = None,
                       speed: Optional[str] = None, gains: Optional[Mapping[str, Any]] = None,
-                      **extra: Any) -> Region2Controller:
-    """Factory of the ch5 ``torque_controller`` block (scenario ``controllers.torque``)."""
-    if extra:
-        raise TypeError(f"region2_component: unknown overrides {sorted(extra)} "
-                        "(known: algorithm, wind, speed, gains)")
+                      **params: Any) -> Region2Controller:
+    """Factory of the ch5 ``torque_controller`` block (scenario ``controllers.torque``).
+
+    ``params``: gains of the law's schema by name (file units), over the scenario's.
+    """
     cfg = _cfg(scenario, "torque")
     unknown = set(cfg) - {"algorithm", "wind", "speed", "gains"}
     if unknown:
@@ -185,18 +188,21 @@ def region2_component(scenario, algorithm: Optional[str] = None, wind: Optional[
     elif algo != cfg.get("algorithm", "fntsmc"):
         g = {}  # flat gains belong to the scenario's own algorithm
     g.update(gains or {})
+    g.update(params)
     return Region2Controller(_turbine(scenario), algo, wind or cfg.get("wind", "measured"),
                              speed or cfg.get("speed", "generator"), g)
 
 
 def wind_estimator_component(scenario, gains: Optional[Mapping[str, Any]] = None,
-                             **extra: Any) -> WindEstimatorBlock:
-    """Factory of the ch5 ``wind_estimator`` block (scenario ``controllers.wind_estimator``)."""
-    if extra:
-        raise TypeError(f"wind_estimator_component: unknown overrides {sorted(extra)} (known: gains)")
+                             **params: Any) -> WindEstimatorBlock:
+    """Factory of the ch5 ``wind_estimator`` block (scenario ``controllers.wind_estimator``).
+
+    ``params``: estimator parameters by schema name (file units), over the scenario's.
+    """
     cfg = _cfg(scenario, "wind_estimator")
     g = dict(cfg.get("gains") or {})
     g.update(gains or {})
+    g.update(params)
     return WindEstimatorBlock(_turbine(scenario), **g)
 
 

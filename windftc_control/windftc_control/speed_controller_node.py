@@ -1,15 +1,12 @@
-"""Node of the chapter-6 diagram block 'dfig_speed_controller' (generic :class:`~windftc_interfaces.blocknode.BlockNode`)."""
-import sys
+"""DFIG FTSMC speed controller (eqs. 6-35..6-37).
 
+Block ``dfig_speed_controller`` of diagram ``ch6`` run by the one generic node
+(:class:`windftc_interfaces.blocknode.BlockNode`): its parameters are the
+block's schema, see ``docs/interfaces.md``.
+"""
 from windftc_interfaces.blocknode import block_main
 
-_main = block_main("dfig_speed_controller")
-
-
-def main(args=None) -> int:
-    """Run the chapter-6 block 'dfig_speed_controller' as a node."""
-    return _main(args)
-
+main = block_main("ch6", "dfig_speed_controller")
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

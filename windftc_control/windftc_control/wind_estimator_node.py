@@ -1,13 +1,12 @@
-"""The ch5 effective-wind-speed estimator as a node (generic :mod:`windftc_interfaces.blocknode`)."""
-from __future__ import annotations
+"""Chapter-5 effective wind speed estimator.
 
-import sys
-
+Block ``wind_estimator`` of diagram ``ch5`` run by the one generic node
+(:class:`windftc_interfaces.blocknode.BlockNode`): its parameters are the
+block's schema, see ``docs/interfaces.md``.
+"""
 from windftc_interfaces.blocknode import block_main
 
-def main(args=None) -> int:
-    """Run the diagram block 'wind_estimator' of the scenario's diagram as a node."""
-    return block_main("wind_estimator")(args)
+main = block_main("ch5", "wind_estimator")
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

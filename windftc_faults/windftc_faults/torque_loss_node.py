@@ -1,17 +1,12 @@
-"""F2 torque loss of the ch5 diagram as a node (generic :mod:`windftc_interfaces.blocknode`).
+"""F2 partial loss of generator torque (chapter 5).
 
-Its schema parameters (``enabled``, ``t_start``, ``severity``, ...) are live:
-``ros2 param set /torque_loss enabled 0`` stops the fault on the next sample.
+Block ``torque_loss`` of diagram ``ch5`` run by the one generic node
+(:class:`windftc_interfaces.blocknode.BlockNode`): its parameters are the
+block's schema, see ``docs/interfaces.md``.
 """
-from __future__ import annotations
-
-import sys
-
 from windftc_interfaces.blocknode import block_main
 
-def main(args=None) -> int:
-    """Run the diagram block 'torque_loss' of the scenario's diagram as a node."""
-    return block_main("torque_loss")(args)
+main = block_main("ch5", "torque_loss")
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

@@ -1,32 +1,56 @@
-"""Run any block of a declared diagram as a ROS 2 node.
+"""The one node kind: any block of a declared diagram as a ROS 2 node.
 
 A :class:`BlockNode` builds the block's component with the block's factory
-(exactly as the in-process loop does), subscribes to every input port,
-and steps once a complete set of inputs stamped with the same sample time
-``t_k`` has arrived; it then publishes every output stamped ``t_k``.  That is
-the lockstep protocol of the graph: the plant publishes ``t_k``, every block
-answers ``t_k``, and the plant advances once its update inputs are in.
+(exactly as the in-process loop does), subscribes to every input port, and
+steps once a complete set of inputs stamped with the same sample time
+``t_k`` has arrived; it then publishes every output stamped ``t_k``.  That
+is the lockstep protocol of the graph: the plant publishes ``t_k``, every
+block answers ``t_k``, and the plant advances once its update inputs are in.
 
 * A repeated sample (a re-send after a loss) republishes the cached outputs
   without stepping again; an older one is ignored; so the component's state
   is the in-process state whatever the middleware does.
+* Time is the inputs' stamp.  The component steps once per period ``dt`` of
+  stamp time: a sample less than half a period after the last step is not
+  stepped (a burst integrates nothing extra) and a gap of ``n`` periods steps
+  it ``n`` times on the held inputs (up to ``max_catch_up``; a longer gap
+  re-anchors).  In lockstep every sample is one period after the last.
 * Inputs go through the contract checks of :class:`~.rosio.VectorInput`; a
   rejected message never fills a slot.
-* Parameters are declared from the component's schema (``SCHEMA``) with
-  their ranges; ``ros2 param set`` on a live parameter applies on the next
-  step (:meth:`Component.set_param`), anything else is refused with a reason.
+* **One parameter path.**  The block's schema (``component.SCHEMA``) gives
+  every numeric parameter once, under one name, with its range and unit;
+  the component's *selections* (the law, observer kind, ... chosen by the
+  scenario, :meth:`Component.selections`) are read-only string parameters.
+  A start-up value (``--ros-args -p kp:=5.0`` or a parameter file) is passed
+  to the block's factory, which builds the component with it, and the node
+  checks that it arrived in the kernel's packed parameters (a value the
+  factory cannot take is refused with the reason, never ignored).  ``ros2
+  param set`` on a live parameter applies on the next step
+  (:meth:`Component.set_param`); a read-only one is refused with its reason.
+* A component with ``parse_command(text, t)`` (the fault injector) takes
+  live commands on ``/windftc/faults/command``.
+* On ``/windftc/run/status`` ``done`` the node exits (``exit_on_done``).
 
-New blocks (chapter 5/6 controllers, observers, diagnosers) need no node code
-of their own: their console script is ``main = block_main("<block name>")``.
+Every executable is ``main = block_main("<diagram>", "<block>")``; started
+bare it runs its diagram's default scenario (:attr:`Diagram.default_scenario`).
 """
 from __future__ import annotations
 
-from typing import Callable, Dict, List, Optional, Tuple
+import time
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 
-from .component import as_array
-from .rosio import VectorInput, VectorOutput, WindftcNode, declare_schema, spin_node
+from .component import as_array, block_values
+from .contract import TOPICS
+from .rosio import (HopTimer, VectorInput, VectorOutput, WindftcNode, declare_schema, qos_profile,
+                    spin_node)
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+        return float(a) == float(b) or abs(float(a) - float(b)) <= 1e-12 * max(1.0, abs(float(b)))
+    return a == b
 
 
 class BlockNode(WindftcNode):
@@ -36,68 +60,170 @@ class BlockNode(WindftcNode):
     ----------
     block_name : str
         Name of the block in the scenario's diagram (also the node name).
+    diagram_name : str, optional
+        The diagram the executable belongs to; its default scenario is the
+        ``scenario`` parameter's default.
     """
 
-    def __init__(self, block_name: str, **kwargs):
+    def __init__(self, block_name: str, diagram_name: str = "ch4", **kwargs):
         super().__init__(block_name, **kwargs)
         from windftc_faults.scenario import load_scenario
 
+        from .config import ConfigError
         from .diagram import build_component, diagram
 
-        scenario = self.declare_parameter("scenario", "thesis_ch4").value
+        home = diagram(diagram_name)
+        scenario = self.declare_parameter("scenario", home.default_scenario).value
         sc = load_scenario(scenario)
         self.scenario = sc
-        self.block = diagram(sc.diagram).block(block_name)
+        try:
+            self.block = diagram(sc.diagram).block(block_name)
+        except KeyError:
+            raise ConfigError(sc.source or sc.name, "diagram",
+                              f"diagram {sc.diagram!r} has no block {block_name!r} "
+                              f"(its blocks: {', '.join(diagram(sc.diagram).names)})") from None
+        # selections first: they decide the schema (a law's gains)
         probe = build_component(self.block, sc)
-        self.schema = getattr(probe, "SCHEMA", None)
-        values = {}
+        chosen = probe.selections()
+        from rcl_interfaces.msg import ParameterDescriptor
+
+        given: Dict[str, Any] = {}
+        for name, default in chosen.items():
+            got = self.declare_parameter(name, default, ParameterDescriptor(
+                read_only=True, description=f"{name} of {block_name}, chosen by the scenario "
+                                            "(read-only: a restart builds a new component)")).value
+            if got != default:
+                given[name] = got
+        if given:
+            probe = self._build(build_component, sc, given)
+        self.schema = probe.SCHEMA
         if self.schema is not None:
-            current = probe.effective_params()
-            values = declare_schema(self, self.schema, {k: v for k, v in current.items()
-                                                        if k in self.schema})
-        self.component = build_component(self.block, sc, **self._factory_overrides(values))
+            current = block_values(probe)
+            names = [n for n in self.schema if n not in chosen]
+            values = declare_schema(self, self.schema, current, names=names)
+            given.update({k: v for k, v in values.items() if not _same(v, current.get(k, v))})
+        self.component = self._build(build_component, sc, given) if given else probe
+        self._check_arrived(given)
         self.component.reset()
+        self.period_ns = int(round(float(sc.dt) * 1e9))
+        self.max_catch_up = int(self.declare_parameter("max_catch_up", 50).value)
+        self.warm_up()
+        # Output publishers only after the warm-up compiled the kernels: a graph waiting
+        # for them (recorder, wall-clock plant) then never starts before the block can answer.
         self.outputs = [VectorOutput(self, k) for k in self.block.outputs]
         expect = self.declare_parameter("expect_subscribers", [0] * len(self.outputs)).value
         self._expect = [int(n) for n in expect] + [0] * (len(self.outputs) - len(expect))
         self._ready = False
         self._pending: Dict[str, Dict[int, Tuple[float, ...]]] = {k: {} for k in self.block.inputs}
         self._last_ns: Optional[int] = None
+        self._step_ns: Optional[int] = None
         self._cache: Optional[Tuple[float, List[np.ndarray]]] = None
-        self.stale = 0
-        self.steps = 0
+        self.stale = self.decimated = self.caught_up = self.steps = self.commands = 0
+        self.timer = HopTimer()
         self.inputs = {k: VectorInput(self, k, self._make_cb(k)) for k in self.block.inputs}
         self._ready_timer = self.create_timer(0.01, self._check_ready)
         self.add_on_set_parameters_callback(self._on_set)
-        self.get_logger().info(f"block {block_name} of diagram {sc.diagram}: "
-                               f"{', '.join(self.block.inputs)} -> {', '.join(self.block.outputs)}")
+        from std_msgs.msg import String
+
+        if hasattr(self.component, "parse_command"):
+            self.create_subscription(String, TOPICS["fault_command"].name, self._on_command,
+                                     qos_profile(TOPICS["fault_command"].qos))
+        if bool(self.declare_parameter("exit_on_done", True).value):
+            self.create_subscription(String, TOPICS["run_status"].name, self._on_status,
+                                     qos_profile(TOPICS["run_status"].qos))
+        sel = ", ".join(f"{k}={v}" for k, v in self.component.selections().items())
+        self.get_logger().info(f"block {block_name} of diagram {sc.diagram} (scenario {sc.name}"
+                               f"{', ' + sel if sel else ''}): {', '.join(self.block.inputs) or '-'}"
+                               f" -> {', '.join(self.block.outputs)}")
 
     # ---------------------------------------------------------------- params
-    def _factory_overrides(self, values: dict) -> dict:
-        """Node parameters -> factory keyword arguments (override in a subclass)."""
-        return {}
+    def _build(self, build_component, sc, params: Mapping[str, Any]):
+        from .config import ConfigError
+
+        try:
+            return build_component(self.block, sc, **params)
+        except ConfigError:
+            raise
+        except (TypeError, ValueError, KeyError) as exc:
+            raise ConfigError(f"node {self.get_name()}", ", ".join(params), str(exc)) from None
+
+    def _check_arrived(self, given: Mapping[str, Any]) -> None:
+        """Every start-up value must be what the component runs with (else refuse it)."""
+        from .config import ConfigError
+
+        have = block_values(self.component)
+        for name, value in given.items():
+            if name in have and not _same(have[name], value):
+                raise ConfigError(f"node {self.get_name()}", name,
+                                  f"start-up value {value!r} not taken by the component (it runs "
+                                  f"with {have[name]!r}): set it in the scenario file instead")
 
     def _on_set(self, params):
         from rcl_interfaces.msg import SetParametersResult
 
-        if self.schema is None:
-            return SetParametersResult(successful=True)
+        changes = []
         for p in params:
-            if p.name not in self.schema:
-                continue
+            if self.schema is None or p.name not in self.schema:
+                continue  # node-level parameters (rclpy checks their descriptors)
             par = self.schema[p.name]
             if not par.live:
                 return SetParametersResult(successful=False, reason=f"{p.name} is read-only: "
                                            f"{par.read_only_reason or 'fixed at start'}")
-            problem = par.check(p.value)
+            value = p.value
+            if par.kind == "float" and isinstance(value, int) and not isinstance(value, bool):
+                value = float(value)
+            problem = par.check(value)
             if problem:
                 return SetParametersResult(successful=False, reason=problem)
-        for p in params:
-            if p.name in self.schema and self.schema[p.name].kind != "str":
-                self.component.set_param(p.name, self.schema[p.name].si(p.value))
+            changes.append((p.name, value))
+        for name, value in changes:
+            self.component.set_param(name, self.schema[name].si(value))
+            t = (self._last_ns or 0) * 1e-9
+            self.note_parameter_change(f"t={t:.2f}: {name}={value}")
         return SetParametersResult(successful=True)
 
+    def _on_command(self, msg) -> None:
+        t = (self._last_ns or 0) * 1e-9
+        try:
+            reply = self.component.parse_command(msg.data, t)
+            self.commands += 1
+            self.get_logger().info(f"t={t:.2f}: {reply}")
+        except ValueError as exc:
+            self.rejects.reject(TOPICS["fault_command"].name, str(exc))
+            self.get_logger().warning(f"rejected command {msg.data!r}: {exc}")
+
+    def _on_status(self, msg) -> None:
+        # Only a run this node took part in: the status is latched, so a node started
+        # while a finished plant is still up would otherwise get its 'done' and leave.
+        if msg.data.startswith("done") and self._last_ns is not None:
+            self.get_logger().info(f"run status '{msg.data}': stopping")
+            from .fastspin import request_stop
+
+            self.create_timer(0.5, request_stop)  # let the last outputs leave first
+
     # ---------------------------------------------------------------- stepping
+    def warm_up(self) -> None:
+        """Step once on plausible inputs and restore the arrays: compiles the kernels.
+
+        Compiling on the first real message (seconds with a cold numba cache)
+        stalled the first samples; the state is put back exactly, so the run is
+        unchanged (lockstep stays bit-identical to in-process).
+        """
+        comp = self.component
+        saved = [a.copy() for a in comp.arrays()]
+        ins = [np.array([0.0 if c.low <= 0.0 <= c.high else float(c.low) for c in TOPICS[k].channels])
+               for k in self.block.inputs]
+        try:
+            comp.step(0.0, *ins)
+        except Exception as exc:  # an optimisation only: never fail start-up on it
+            self.get_logger().warning(f"kernel warm-up skipped: {exc}")
+        finally:
+            for a, v in zip(comp.arrays(), saved):
+                a[...] = v
+
+    def vector_inputs(self):
+        return list(self.inputs.values())
+
     def _check_ready(self) -> bool:
         if not self._ready and all(o.pub.get_subscription_count() >= n
                                    for o, n in zip(self.outputs, self._expect)):
@@ -127,34 +253,69 @@ class BlockNode(WindftcNode):
         if not self._ready:
             return
         while True:
-            common = set.intersection(*(set(p) for p in self._pending.values())) if self._pending else set()
+            if self._pending:
+                common = set.intersection(*(set(p) for p in self._pending.values()))
+            else:
+                common = set()
             if not common:
                 return
             ns = min(common)
-            vals = [self._pending[k].pop(ns) for k in self.block.inputs]
+            vals = [as_array(self._pending[k].pop(ns)) for k in self.block.inputs]
             for p in self._pending.values():  # older partial sets can never complete
                 for old in [s for s in p if s < ns]:
                     del p[old]
-            t = ns * 1e-9
-            outs = [o.copy() for o in self.component.step(t, *(as_array(v) for v in vals))]
-            self._last_ns = ns
-            self._cache = (t, outs)
-            self.steps += 1
-            self._publish(t, outs)
+            self._step_at(ns, vals)
+
+    def _step_at(self, ns: int, vals: List[np.ndarray]) -> None:
+        steps, per = 1, self.period_ns
+        if self._step_ns is not None:
+            steps = (2 * (ns - self._step_ns) + per) // (2 * per)  # nearest whole number of periods
+            if steps < 1:
+                self.decimated += 1  # a burst: not due yet, nothing integrated
+                return
+            if steps > self.max_catch_up:
+                steps, self._step_ns = 1, ns
+            else:
+                self._step_ns += steps * per
+        else:
+            self._step_ns = ns
+        c0 = time.perf_counter()
+        if steps > 1:  # a gap: integrate the held inputs over every missed period
+            self.caught_up += steps - 1
+            for j in range(steps - 1, 0, -1):
+                self.component.step((ns - j * per) * 1e-9, *vals)
+        t = ns * 1e-9
+        outs = [o.copy() for o in self.component.step(t, *vals)]
+        c1 = time.perf_counter()
+        self._last_ns = ns
+        self._cache = (t, outs)
+        self.steps += 1
+        self._publish(t, outs)
+        c2 = time.perf_counter()
+        first = next(iter(self.inputs.values()), None)
+        info = getattr(first.sub, "windftc_info", None) if first is not None else None
+        lat = (info["received_timestamp"] - info["source_timestamp"]) * 1e-3 if info else float("nan")
+        self.timer.add(lat, (c1 - c0) * 1e6, (c2 - c1) * 1e6)
 
     def _publish(self, t: float, outs) -> None:
         for o, v in zip(self.outputs, outs):
             o.publish(t, v)
+        self.last_output_wall = time.monotonic()
 
     def diagnostic_values(self) -> Dict[str, str]:
-        return {"steps": str(self.steps), "stale samples ignored": str(self.stale)}
+        out = {"steps": str(self.steps), "stale samples ignored": str(self.stale),
+               "burst samples not stepped": str(self.decimated),
+               "periods caught up": str(self.caught_up), **self.timer.summary()}
+        if hasattr(self.component, "parse_command"):
+            out["live commands"] = str(self.commands)
+        return out
 
 
-def block_main(block_name: str, cls=BlockNode) -> Callable[..., int]:
-    """A console-script ``main`` running block ``block_name`` of the scenario's diagram."""
+def block_main(diagram_name: str, block_name: str, cls=BlockNode) -> Callable[..., int]:
+    """A console-script ``main`` running block ``block_name`` (default scenario: ``diagram_name``'s)."""
 
     def main(args=None) -> int:
-        return spin_node(lambda: cls(block_name), args)
+        return spin_node(lambda: cls(block_name, diagram_name), args)
 
-    main.__doc__ = f"Run the diagram block {block_name!r} as a node."
+    main.__doc__ = f"Run block {block_name!r} of diagram {diagram_name!r} (or of the scenario's) as a node."
     return main

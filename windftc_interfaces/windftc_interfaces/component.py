@@ -31,7 +31,7 @@ physics and import numba there.
 """
 from __future__ import annotations
 
-from typing import Any, ClassVar, Dict, Optional, Sequence, Tuple
+from typing import Any, ClassVar, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -122,9 +122,32 @@ class Component:
             out[name] = int(v) if par.kind == "int" else (bool(v) if par.kind == "bool" else v)
         return out
 
+    def selections(self) -> Dict[str, str]:
+        """The choices the scenario made for this block (law, observer kind, ...), by name.
+
+        A block node shows them as read-only string parameters and passes a
+        start-up value to the block's factory under the same name.
+        """
+        return {}
+
     @classmethod
     def ports(cls) -> Dict[str, Tuple[str, ...]]:
         return {"inputs": cls.INPUTS, "outputs": cls.OUTPUTS, "update_inputs": cls.UPDATE_INPUTS}
+
+
+def block_values(component: Component) -> Dict[str, Any]:
+    """Every schema parameter of ``component`` (file units, grouped ones flattened) and its selections.
+
+    The names a block node declares and a factory takes as keyword arguments.
+    """
+    vals: Dict[str, Any] = {}
+    for k, v in component.effective_params().items():
+        if isinstance(v, Mapping):
+            vals.update(v)  # grouped values (the pitch law's gains)
+        else:
+            vals[k] = v
+    vals.update(component.selections())
+    return vals
 
 
 def as_array(values: Sequence[float]) -> np.ndarray:

@@ -71,6 +71,8 @@ class Diagram:
 
     name: str
     blocks: Tuple[Block, ...]
+    #: The scenario a block of this diagram runs when its executable is started bare.
+    default_scenario: str = "thesis_ch4"
 
     def __post_init__(self):
         seen: Dict[str, str] = {}
@@ -260,5 +262,5 @@ CH6 = Diagram("ch6", (
           "windftc_control.current_controller_node", "windftc_control.dfig_blocks:current_component",
           inputs=("dfig_current_ref", "dfig_current_est", "dfig_sensors"),
           outputs=("dfig_rotor_voltage",)),
-))
+), default_scenario="thesis_ch6_ase")
 DIAGRAMS["ch6"] = CH6

@@ -439,6 +439,11 @@ def spin_node(factory: Callable[[], Node], args=None) -> int:
         except ConfigError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return EXIT_CONFIG_ERROR
+        except (rclpy.exceptions.InvalidParameterTypeException,
+                rclpy.exceptions.InvalidParameterValueException) as exc:
+            # a node-level parameter (diagnostics_period, lockstep, ...) of the wrong type
+            print(f"error: {exc}", file=sys.stderr)
+            return EXIT_CONFIG_ERROR
         except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
             return 0
         try:
@@ -476,8 +481,12 @@ def descriptor(param) -> "ParameterDescriptor":
     from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
     d = param.descriptor()
+    # A float parameter takes an integer too (``-p kp:=5``, ``ros2 param set .. kp 5``):
+    # dynamic typing lets it through rclpy, and the schema's own check then coerces and
+    # range-checks it (rclpy's floating-point range applies to doubles only).
     out = ParameterDescriptor(description=d["description"], read_only=d["read_only"],
-                              additional_constraints=d.get("additional_constraints", ""))
+                              additional_constraints=d.get("additional_constraints", ""),
+                              dynamic_typing=param.kind == "float")
     if "floating_point_range" in d:
         lo, hi = d["floating_point_range"]
         out.floating_point_range = [FloatingPointRange(from_value=lo, to_value=hi, step=0.0)]
@@ -506,6 +515,8 @@ def declare_schema(node: Node, schema, defaults=None, names=None):
             default = int(default)
         try:
             value = node.declare_parameter(name, default, descriptor(p)).value
+            if p.kind == "float" and isinstance(value, int) and not isinstance(value, bool):
+                value = float(value)
         except (rclpy.exceptions.InvalidParameterValueException,
                 rclpy.exceptions.InvalidParameterTypeException) as exc:
             # The override given with -p was outside the descriptor's range (or of the wrong type).

@@ -1,15 +1,12 @@
-"""Node of the chapter-6 diagram block 'dfig_fault_injector' (generic :class:`~windftc_interfaces.blocknode.BlockNode`)."""
-import sys
+"""F3 rotor-current sensor faults (chapter 6).
 
+Block ``dfig_fault_injector`` of diagram ``ch6`` run by the one generic node
+(:class:`windftc_interfaces.blocknode.BlockNode`): its parameters are the
+block's schema, see ``docs/interfaces.md``.
+"""
 from windftc_interfaces.blocknode import block_main
 
-_main = block_main("dfig_fault_injector")
-
-
-def main(args=None) -> int:
-    """Run the chapter-6 block 'dfig_fault_injector' as a node."""
-    return _main(args)
-
+main = block_main("ch6", "dfig_fault_injector")
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())
