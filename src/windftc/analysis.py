@@ -137,9 +137,11 @@ class RunData(Mapping[str, TopicData]):
     def metrics(self) -> dict:
         """The report's metrics (``metrics.json`` of a report if present, else computed)."""
         if self._metrics is None:
-            from .metrics import compute_metrics
+            from .study import study_for
 
-            self._metrics = compute_metrics(self._as_run())
+            st = study_for((self.scenario or {}).get("diagram"))
+            self._metrics = st.metrics(self._as_run(topics=tuple(k for k in st.report_topics
+                                                                 if k in self.available)))
         return self._metrics
 
     @property

@@ -34,7 +34,7 @@ TARGETS = {"pi": 10_000.0, "em_fopid": 3_000.0, "bag": 1_000.0, "graph": 20.0,
            "tune_min": 8.0, "report_s": 10.0, "bag_mb": 50.0}
 
 
-def _row(label: str, value: str, target: str = "", ok=None) -> None:
+def row(label: str, value: str, target: str = "", ok=None) -> None:
     mark = "" if ok is None else ("  met" if ok else "  NOT met")
     print(f"{label:44s} {value:48s} {target}{mark}")
 
@@ -109,15 +109,15 @@ def main(args) -> int:
     print(f"scenario {sc.name}: {sc.duration:g} s at dt={sc.dt:g} s ({sc.n_steps} steps)\n")
 
     cold, warm = jit_times(args.scenario)
-    _row("JIT: cold compile + 1 s run (empty cache)", f"{cold:.1f} s")
-    _row("JIT: warm start + 1 s run (on-disk cache)", f"{warm:.1f} s")
+    row("JIT: cold compile + 1 s run (empty cache)", f"{cold:.1f} s")
+    row("JIT: warm start + 1 s run (on-disk cache)", f"{warm:.1f} s")
 
     simulate(sc.with_overrides(duration=1.0), keep=())  # load the cached machine code here too
     for algo in ("pi", "em_fopid"):
         s2 = _with_pitch(sc, algo)
         simulate(s2.with_overrides(duration=1.0), keep=())
         r = simulate(s2, keep=())
-        _row(f"in-process fused, {algo}, no bag", f"{r.wall_time:7.2f} s  {r.realtime_factor:9.0f}x real time "
+        row(f"in-process fused, {algo}, no bag", f"{r.wall_time:7.2f} s  {r.realtime_factor:9.0f}x real time "
              f"({r.wall_time / r.steps * 1e6:.2f} us/step)", f">= {TARGETS[algo]:.0f}x",
              r.realtime_factor >= TARGETS[algo])
 
@@ -125,7 +125,7 @@ def main(args) -> int:
     print("per-step cost of one node call [us]: " + "  ".join(f"{k} {v:.2f}" for k, v in costs.items()))
 
     from .bag import BagWriter
-    from .cli import _params
+    from .study import params_snapshot as _params
     from .graph import run_info, write_snapshots
     from windftc_interfaces.contract import TOPICS
     from windftc_interfaces.diagram import CH4
@@ -140,7 +140,7 @@ def main(args) -> int:
     wall = time.perf_counter() - t0
     rtf = r2.steps * sc.dt / wall
     size = sum(f.stat().st_size for f in bagdir.glob("*.mcap")) / 1e6
-    _row("in-process fused, bag written", f"{wall:7.2f} s  {rtf:9.0f}x real time "
+    row("in-process fused, bag written", f"{wall:7.2f} s  {rtf:9.0f}x real time "
          f"({w.message_count / wall:,.0f} msg/s)", f">= {TARGETS['bag']:.0f}x", rtf >= TARGETS["bag"])
 
     from .summary import report_bag
@@ -148,22 +148,23 @@ def main(args) -> int:
     t0 = time.perf_counter()
     report_bag(bagdir, out / "bench-report")
     rep = time.perf_counter() - t0
-    _row(f"windftc report of the {sc.duration:g} s bag", f"{rep:7.2f} s", f"<= {TARGETS['report_s']:.0f} s",
+    row(f"windftc report of the {sc.duration:g} s bag", f"{rep:7.2f} s", f"<= {TARGETS['report_s']:.0f} s",
          rep <= TARGETS["report_s"])
     from .analysis import open_run
 
     t0 = time.perf_counter()
     _ = open_run(bagdir)["truth"]["omega_g"]
     one = time.perf_counter() - t0
-    _row("open_run + one topic's channel, 4400 s", f"{one:7.2f} s", "well under 1 s", one < 1.0)
-    _row("bag size", f"{size:7.1f} MB", f"<= {TARGETS['bag_mb']:.0f} MB", size <= TARGETS["bag_mb"])
+    row("open_run + one topic's channel, 4400 s", f"{one:7.2f} s", "well under 1 s", one < 1.0)
+    row("bag size", f"{size:7.1f} MB", f"<= {TARGETS['bag_mb']:.0f} MB", size <= TARGETS["bag_mb"])
 
     if args.graph_duration > 0:
         _graph_bench(sc_full, args.graph_duration, out)
-    ch6_bench(out, graph_seconds=1.0 if args.graph_duration > 0 else 0.0)
-    from .bench_ch5 import ch5_bench  # chapter 5 (issue 8)
+    from .study import studies
 
-    ch5_bench(out, graph_seconds=20.0 if args.graph_duration > 0 else 0.0)
+    for st in studies().values():  # each chapter's own rows
+        if st.bench is not None:
+            st.bench(out, graph=args.graph_duration > 0)
     if args.tuning:
         _tuning_bench(sc_full, args.tuning)
     wallclock_latency_bench(sc_full, getattr(args, "hil_window", 600.0), out)
@@ -182,7 +183,7 @@ def wallclock_latency_bench(sc_full, window: float, out: Path, python: str = sys
     import numpy as np
 
     from .bag import read_run
-    from .cli import _params
+    from .study import params_snapshot as _params
     from .graph import run_graph
 
     if not window or window <= 0:
@@ -202,10 +203,10 @@ def wallclock_latency_bench(sc_full, window: float, out: Path, python: str = sys
            "p99_ms": float(np.percentile(lat, 99)) if lat.size else float("nan"),
            "max_ms": float(lat.max()) if lat.size else float("nan"),
            "safe_periods": int(applied["safe"].sum()), "interrupted": run.interrupted}
-    _row(f"graph wall clock, {window:g} s {sc.name}: sample -> command latency",
+    row(f"graph wall clock, {window:g} s {sc.name}: sample -> command latency",
          f"p50 {res['p50_ms']:.2f} / p99 {res['p99_ms']:.2f} / max {res['max_ms']:.2f} ms",
          "p99 <= 2 ms", res["p99_ms"] <= 2.0)
-    _row(f"graph wall clock, {window:g} s: missed periods (held last command)",
+    row(f"graph wall clock, {window:g} s: missed periods (held last command)",
          f"{missed} of {len(applied)} ({res['safe_periods']} in the safe state)", "0", missed == 0)
     return res
 
@@ -213,7 +214,7 @@ def wallclock_latency_bench(sc_full, window: float, out: Path, python: str = sys
 def _graph_bench(sc_full, duration: float, out: Path) -> None:
     import yaml
 
-    from .cli import _params
+    from .study import params_snapshot as _params
     from .graph import run_graph
 
     g_sc = sc_full.with_overrides(duration=duration)
@@ -222,58 +223,22 @@ def _graph_bench(sc_full, duration: float, out: Path) -> None:
     run = run_graph(g_sc, gdir, _params(g_sc))
     meta = yaml.safe_load((gdir / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     plant_log = (gdir / "logs" / "plant.log").read_text().splitlines()
-    stepping = _stepping_time(plant_log)
+    stepping = stepping_time(plant_log)
     msgs = meta["message_count"]
     rtf = g_sc.duration / stepping
-    _row("graph lockstep, 6 processes, recorded", f"{rtf:7.1f}x real time while stepping "
+    row("graph lockstep, 6 processes, recorded", f"{rtf:7.1f}x real time while stepping "
          f"({stepping:.1f} s for {g_sc.duration:g} s)", f">= {TARGETS['graph']:.0f}x", rtf >= TARGETS["graph"])
-    _row("graph wall incl. start-up / complete", f"{run.wall_time:7.1f} s / {not run.incomplete}")
-    _row("recorder", f"{msgs:,d} messages, {msgs / stepping:,.0f} msg/s")
-    _row("per step (stepping wall / steps)", f"{stepping / g_sc.n_steps * 1e3:.3f} ms")
+    row("graph wall incl. start-up / complete", f"{run.wall_time:7.1f} s / {not run.incomplete}")
+    row("recorder", f"{msgs:,d} messages, {msgs / stepping:,.0f} msg/s")
+    row("per step (stepping wall / steps)", f"{stepping / g_sc.n_steps * 1e3:.3f} ms")
     for node, kv in hop_timing(gdir).items():
-        _row(f"  hop into {node} [us p50/p99]",
+        row(f"  hop into {node} [us p50/p99]",
              "latency {} / {}  compute {} / {}  publish {} / {}".format(
                  kv.get("latency us p50", "-"), kv.get("latency us p99", "-"),
                  kv.get("compute us p50", "-"), kv.get("compute us p99", "-"),
                  kv.get("publish us p50", "-"), kv.get("publish us p99", "-")))
-    _row(f"projected `make demo` ({sc_full.duration:g} s)",
+    row(f"projected `make demo` ({sc_full.duration:g} s)",
          f"{sc_full.duration / rtf / 60:.1f} min stepping", "<= 4 min", sc_full.duration / rtf <= 240)
-
-
-def ch6_bench(out: Path, graph_seconds: float = 1.0) -> dict:
-    """Chapter 6 (5 kHz DFIG diagram): real-time factors in-process and through the graph.
-
-    In-process: the whole scenario (fused loop, no bag, after a warm-up run).
-    Graph: the first ``graph_seconds`` of it (lockstep, one process per block,
-    recorded), stepping time from the plant log.  Real time at the current-loop
-    rate means 5000 lockstep samples per wall second (factor >= 1).
-    """
-    from .cli import _params
-    from .graph import run_graph
-
-    res = {}
-    print("\nchapter 6 (DFIG, current loop 5 kHz, speed loop 100 Hz inside it)")
-    for name in ("thesis_ch6_ase", "thesis_ch6_smo"):
-        sc = load_scenario(name)
-        simulate(sc.with_overrides(duration=0.1), keep=())
-        r = simulate(sc, keep=())
-        res[name] = {"in_process": r.realtime_factor}
-        _row(f"{name}: in-process fused ({sc.duration:g} s)",
-             f"{r.wall_time:7.2f} s  {r.realtime_factor:9.1f}x real time "
-             f"({r.wall_time / r.steps * 1e6:.2f} us/step)")
-        if graph_seconds > 0:
-            g_sc = sc.with_overrides(duration=graph_seconds)
-            gdir = out / f"bench-graph-{name}"
-            shutil.rmtree(gdir, ignore_errors=True)
-            run = run_graph(g_sc, gdir, _params(g_sc))
-            stepping = _stepping_time((gdir / "logs" / "plant.log").read_text().splitlines())
-            rtf = g_sc.duration / stepping
-            res[name]["graph"] = rtf
-            _row(f"{name}: graph lockstep, {len(scenario_diagram(sc).blocks)} nodes ({graph_seconds:g} s)",
-                 f"{rtf:7.3f}x real time while stepping ({stepping:.1f} s, "
-                 f"{g_sc.n_steps / stepping:,.0f} samples/s; complete {not run.incomplete})",
-                 ">= 1x (5 kHz real time)", rtf >= 1.0)
-    return res
 
 
 def hop_timing(bagdir: Path) -> dict:
@@ -319,12 +284,12 @@ def _tuning_bench(sc, n: int) -> None:
             wall = time.perf_counter() - t0
         rate = n / wall
         minutes = 2000 / rate / 60
-        _row(f"tuning EM-FOPID {sc.duration:g} s runs, {workers} thread(s)",
+        row(f"tuning EM-FOPID {sc.duration:g} s runs, {workers} thread(s)",
              f"{rate:7.2f} evals/s -> 2000 in {minutes:.1f} min", f"<= {TARGETS['tune_min']:.0f} min",
              minutes <= TARGETS["tune_min"])
 
 
-def _stepping_time(lines) -> float:
+def stepping_time(lines) -> float:
     """Wall time between the plant's 'starting' and 'done' log lines (ROS log stamps)."""
     import re
 

@@ -247,7 +247,7 @@ def run_case(base: Scenario, case: Case) -> Dict[str, Any]:
 
 
 def _params_snapshot(sc: Scenario) -> dict:
-    from .cli import _params
+    from .study import params_snapshot as _params
 
     return _params(sc)
 

@@ -16,6 +16,8 @@ import yaml
 
 from windftc_interfaces.config import EXIT_CONFIG_ERROR, ConfigError
 
+from .study import params_snapshot
+
 DEFAULT_BAGS = Path("bags")
 
 
@@ -76,75 +78,6 @@ def _scenario(args):
     return sc
 
 
-def node_overrides(sc, node_params: Optional[Dict[str, Dict[str, object]]]) -> Dict[str, dict]:
-    """ROS parameters given per node (``--node-param``) -> component factory arguments.
-
-    A node passes its start-up values that are block parameters (schema entries
-    and selections) to the block's factory under the same names; the launcher
-    builds each component the same way, so ``params.yaml`` records what ran.
-    Node-level parameters (``lockstep``, ``diagnostics_period``, ...) do not
-    reach a factory.
-    """
-    from windftc_interfaces.component import block_values
-    from windftc_interfaces.diagram import build_component
-
-    from .sim import scenario_diagram
-
-    out: Dict[str, dict] = {}
-    dia = scenario_diagram(sc)
-    for node, values in (node_params or {}).items():
-        if node not in dia.names or dia.block(node).update_inputs:
-            continue  # the plant's ROS parameters steer the run, not the model
-        known = block_values(build_component(dia.block(node), sc))
-        out[node] = {k: v for k, v in values.items() if k in known}
-    return out
-
-
-def _params(sc, node_params: Optional[Dict[str, Dict[str, object]]] = None) -> dict:
-    """Parameter snapshot of a run: turbine (SI) and the effective parameters of every block.
-
-    The components are built by the same factories, with the same overrides,
-    as the nodes build theirs, so the snapshot is what ran, not what the
-    scenario file said.
-    """
-    from windftc_control.factory import controllers_config
-    from windftc_interfaces.diagram import build_component
-    from windftc_plant.factory import resolve_turbine_file
-    from windftc_plant.params import TurbineParams
-
-    from .sim import scenario_diagram
-
-    if scenario_diagram(sc).name == "ch5":
-        from .metrics_ch5 import params_snapshot
-
-        return params_snapshot(sc, node_overrides(sc, node_params))
-    if scenario_diagram(sc).name == "ch6":
-        from .metrics_ch6 import params_snapshot as ch6_snapshot
-
-        return ch6_snapshot(sc, node_overrides(sc, node_params))
-    base = Path(sc.source).parent if sc.source else None
-    tp = TurbineParams.load(resolve_turbine_file(sc.turbine, base)).as_dict()
-    over = node_overrides(sc, node_params)
-    effective = {}
-    for b in scenario_diagram(sc).blocks:
-        if b.name == "plant":
-            continue  # the turbine section above
-        comp = build_component(b, sc, **over.get(b.name, {}))
-        effective[b.name] = _plain(comp.effective_params())
-    return {"turbine": _plain(tp), "controllers": _plain(controllers_config(sc.controllers, sc.source)),
-            "effective": effective}
-
-
-def _plain(x):
-    if isinstance(x, dict):
-        return {str(k): _plain(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_plain(v) for v in x]
-    if isinstance(x, (int, float, str, bool)) or x is None:
-        return x
-    return str(x)
-
-
 def _bagdir(args, sc, mode: str) -> Path:
     from .bag import new_run_id
 
@@ -184,7 +117,7 @@ def cmd_run(args) -> int:
     fox = (args.foxglove_host, args.foxglove_port) if args.foxglove else None
     if fox:
         print(f"foxglove: ws://{fox[0]}:{fox[1]} (layout docs/foxglove/windftc.json)", file=sys.stderr)
-    run = run_graph(sc, bagdir, _params(sc, node_params), progress=Progress("graph", sc.dt), foxglove=fox,
+    run = run_graph(sc, bagdir, params_snapshot(sc, node_params), progress=Progress("graph", sc.dt), foxglove=fox,
                     node_args=node_args, timeout=args.timeout, clock=args.clock)
     print(f"bag: {run.bag}")
     print(f"steps: {run.steps}  wall: {run.wall_time:.1f} s  "
@@ -210,7 +143,7 @@ def cmd_sim(args) -> int:
     writer = None
     if not args.no_record:
         bagdir = _bagdir(args, sc, "sim")
-        write_snapshots(bagdir, sc, _params(sc), run_info(sc, "in-process"))
+        write_snapshots(bagdir, sc, params_snapshot(sc), run_info(sc, "in-process"))
         from .sim import scenario_diagram
 
         writer = BagWriter(bagdir, [TOPICS[k] for k in scenario_diagram(sc).recorded_topics()])
@@ -231,19 +164,10 @@ def _report(bag: Path, out: Optional[Path]) -> dict:
     from .summary import report_bag
 
     res = report_bag(bag, out)
-    m = res["metrics"]
+    from .study import study_for
+
     print(f"report: {res['md']}")
-    if "eta_aero" in m:  # chapter 5 (issue 8)
-        print(f"  eta_aero = {m['eta_aero']:.2f} %   eta_elec = {m['eta_elec']:.2f} %   "
-              f"max |e| after F2 = {m.get('e_max_after')} rad/s")
-        return res
-    if "qs_rms" in m:  # chapter 6 (issue 9)
-        print(f"  Q_s RMS = {m['qs_rms']:.4g} var   speed error RMS = {m['speed_err_rms']:.4g} rad/s   "
-              f"max detection delay = {m['detection_delay_ms_max']} ms   false alarms = "
-              f"{m['false_alarm_episodes']}")
-        return res
-    print(f"  ||P_g - P_g,opt||_2 = {m['pg_err_l2']:.4e} W   RMS omega_g error (region III) = "
-          f"{m['omega_g_rms_err']:.3f} rad/s   energy = {m['energy_MWh']:.3f} MWh")
+    print("  " + study_for((res.get("scenario") or {}).get("diagram")).headline(res["metrics"]))
     return res
 
 

@@ -46,14 +46,14 @@ def envelope(t: np.ndarray, y: np.ndarray, max_points: int = DEFAULT_MAX_POINTS
             np.minimum.reduceat(y, idx), np.maximum.reduceat(y, idx))
 
 
-def _new_figure(nrows: int = 1, height: float = 3.2):
+def new_figure(nrows: int = 1, height: float = 3.2):
     fig = Figure(figsize=(10.0, height * nrows), dpi=_DPI)
     FigureCanvasAgg(fig)
     axes = [fig.add_subplot(nrows, 1, i + 1) for i in range(nrows)]
     return fig, axes
 
 
-def _trace(ax, t, y, label=None, scale=1.0, max_points=DEFAULT_MAX_POINTS, **kw):
+def trace(ax, t, y, label=None, scale=1.0, max_points=DEFAULT_MAX_POINTS, **kw):
     tm, ym, lo, hi = envelope(t, y, max_points)
     line, = ax.plot(tm, ym * scale, lw=0.9, label=label, **kw)
     if lo is not ym:
@@ -78,7 +78,7 @@ def shade_faults(ax, windows: Sequence[Dict], label: bool = True) -> None:
                     fontsize=7, va="top", ha="left", color=colour)
 
 
-def _finish(fig, axes, path: Path, title: str, left: float = 0.08) -> Path:
+def finish_figure(fig, axes, path: Path, title: str, left: float = 0.08) -> Path:
     axes[0].set_title(title, fontsize=10)
     axes[-1].set_xlabel("time (s)")
     for ax in axes:
@@ -101,39 +101,39 @@ def _sig(run, key):
 def plot_power(run, path: Path, max_points: int = DEFAULT_MAX_POINTS) -> Path:
     """Generated power P_g and the optimum P_g,opt (MW)."""
     truth = run.signals["truth"]
-    fig, (ax,) = _new_figure()
+    fig, (ax,) = new_figure()
     t, p_opt, _ = optimal_power(run)
-    _trace(ax, t, np.asarray(truth["p_g"]), "P_g", 1e-6, max_points)
-    _trace(ax, t, p_opt, "P_g,opt", 1e-6, max_points, ls="--")
+    trace(ax, t, np.asarray(truth["p_g"]), "P_g", 1e-6, max_points)
+    trace(ax, t, p_opt, "P_g,opt", 1e-6, max_points, ls="--")
     ax.axhline(run_param(run, "P_r") * 1e-6, color="k", lw=0.6, ls=":", label="P_r")
     ax.set_ylabel("power (MW)")
     shade_faults(ax, fault_windows(run))
-    return _finish(fig, [ax], path, f"{run.run_id}: generator power")
+    return finish_figure(fig, [ax], path, f"{run.run_id}: generator power")
 
 
 def plot_speeds(run, path: Path, max_points: int = DEFAULT_MAX_POINTS) -> Path:
     """Generator speed with omega_nom, and rotor speed (rad/s)."""
     truth = run.signals["truth"]
-    fig, (a1, a2) = _new_figure(2)
+    fig, (a1, a2) = new_figure(2)
     windows = fault_windows(run)
-    _trace(a1, truth.t, np.asarray(truth["omega_g"]), "omega_g", 1.0, max_points)
+    trace(a1, truth.t, np.asarray(truth["omega_g"]), "omega_g", 1.0, max_points)
     a1.axhline(run_param(run, "omega_nom"), color="k", lw=0.6, ls=":", label="omega_nom")
     a1.set_ylabel("omega_g (rad/s)")
-    _trace(a2, truth.t, np.asarray(truth["omega_r"]), "omega_r", 1.0, max_points, color="tab:green")
+    trace(a2, truth.t, np.asarray(truth["omega_r"]), "omega_r", 1.0, max_points, color="tab:green")
     a2.set_ylabel("omega_r (rad/s)")
     shade_faults(a1, windows)
     shade_faults(a2, windows, label=False)
-    return _finish(fig, [a1, a2], path, f"{run.run_id}: generator and rotor speed")
+    return finish_figure(fig, [a1, a2], path, f"{run.run_id}: generator and rotor speed")
 
 
 def plot_pitch(run, path: Path, max_points: int = DEFAULT_MAX_POINTS) -> Path:
     """True pitch angles of the three blades and their references (deg)."""
     truth = run.signals["truth"]
-    fig, (ax,) = _new_figure(height=3.6)
+    fig, (ax,) = new_figure(height=3.6)
     deg = 180.0 / math.pi
     colours = ("tab:blue", "tab:orange", "tab:green")
     for i, c in zip((1, 2, 3), colours):
-        _trace(ax, truth.t, np.asarray(truth[f"beta{i}"]), f"beta{i}", deg, max_points, color=c)
+        trace(ax, truth.t, np.asarray(truth[f"beta{i}"]), f"beta{i}", deg, max_points, color=c)
     cmd = _sig(run, "cmd_pitch")
     if cmd is not None:
         for i, c in zip((1, 2, 3), colours):
@@ -141,20 +141,20 @@ def plot_pitch(run, path: Path, max_points: int = DEFAULT_MAX_POINTS) -> Path:
             ax.plot(tm, ym * deg, lw=0.7, ls="--", color=c, alpha=0.8, label=f"beta_ref{i}")
     ax.set_ylabel("pitch (deg)")
     shade_faults(ax, fault_windows(run))
-    return _finish(fig, [ax], path, f"{run.run_id}: pitch angles")
+    return finish_figure(fig, [ax], path, f"{run.run_id}: pitch angles")
 
 
 def plot_wind(run, path: Path, max_points: int = DEFAULT_MAX_POINTS) -> Path:
     """Effective rotor wind v_w and hub wind v_hub (m/s)."""
     truth = run.signals["truth"]
-    fig, (ax,) = _new_figure()
-    _trace(ax, truth.t, np.asarray(truth["v_w"]), "v_w (effective)", 1.0, max_points)
+    fig, (ax,) = new_figure()
+    trace(ax, truth.t, np.asarray(truth["v_w"]), "v_w (effective)", 1.0, max_points)
     if "v_hub" in truth.names:
         tm, ym, _, _ = envelope(truth.t, np.asarray(truth["v_hub"]), max_points)
         ax.plot(tm, ym, lw=0.7, alpha=0.8, label="v_hub")
     ax.set_ylabel("wind (m/s)")
     shade_faults(ax, fault_windows(run))
-    return _finish(fig, [ax], path, f"{run.run_id}: wind speed")
+    return finish_figure(fig, [ax], path, f"{run.run_id}: wind speed")
 
 
 def plot_fdi(run, path: Path, max_points: int = DEFAULT_MAX_POINTS) -> Optional[Path]:
@@ -166,7 +166,7 @@ def plot_fdi(run, path: Path, max_points: int = DEFAULT_MAX_POINTS) -> Optional[
     if flags is None:
         return None
     names = list(flags.names)
-    fig, (ax,) = _new_figure(height=0.35 * len(names) + 1.5)
+    fig, (ax,) = new_figure(height=0.35 * len(names) + 1.5)
     for k, n in enumerate(names):
         tm, _, _, hi = envelope(flags.t, np.asarray(flags[n]) >= 0.5, max_points)
         ax.step(tm, k + 0.8 * hi, where="post", lw=0.9)
@@ -174,7 +174,7 @@ def plot_fdi(run, path: Path, max_points: int = DEFAULT_MAX_POINTS) -> Optional[
     ax.set_yticklabels(names, fontsize=7)
     ax.set_ylim(-0.3, len(names) + 0.6)  # headroom for the fault labels
     shade_faults(ax, fault_windows(run))
-    return _finish(fig, [ax], path, f"{run.run_id}: FDI flags (raised = isolated as faulty)",
+    return finish_figure(fig, [ax], path, f"{run.run_id}: FDI flags (raised = isolated as faulty)",
                    left=0.1)
 
 
@@ -187,7 +187,7 @@ def plot_latency(run, path: Path) -> Optional[Path]:
     ms = lat[lat >= 0.0] * 1e3
     if ms.size == 0:
         return None
-    fig, (ax,) = _new_figure(height=3.0)
+    fig, (ax,) = new_figure(height=3.0)
     ax.hist(ms, bins=min(100, max(10, ms.size // 50)), color="tab:blue", alpha=0.8)
     for q, ls in ((50, "-"), (99, "--")):
         v = float(np.percentile(ms, q))
@@ -196,7 +196,7 @@ def plot_latency(run, path: Path) -> Optional[Path]:
     ax.set_ylabel("samples")
     fig_title = (f"{run.run_id}: sensor stamp -> command received, {int((lat < 0).sum())} "
                  f"late/missing of {lat.size}")
-    out = _finish(fig, [ax], path, fig_title)
+    out = finish_figure(fig, [ax], path, fig_title)
     ax.set_xlabel("latency (ms)")
     fig.savefig(path)
     return out
@@ -227,7 +227,7 @@ def make_plots(run, outdir, max_points: int = DEFAULT_MAX_POINTS) -> List[Path]:
 def plot_compare(runs: Sequence, labels: Sequence[str], path: Path,
                  max_points: int = DEFAULT_MAX_POINTS) -> Path:
     """Overlaid generator power (MW) and generator speed of several runs."""
-    fig, (a1, a2) = _new_figure(2)
+    fig, (a1, a2) = new_figure(2)
     for run, lab in zip(runs, labels):
         truth = run.signals["truth"]
         tm, ym, _, _ = envelope(truth.t, np.asarray(truth["p_g"]), max_points)
@@ -243,4 +243,4 @@ def plot_compare(runs: Sequence, labels: Sequence[str], path: Path,
     windows = fault_windows(runs[0])
     shade_faults(a1, windows)
     shade_faults(a2, windows, label=False)
-    return _finish(fig, [a1, a2], path, "comparison: " + " vs ".join(labels))
+    return finish_figure(fig, [a1, a2], path, "comparison: " + " vs ".join(labels))

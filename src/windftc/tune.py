@@ -181,7 +181,7 @@ def write_params(result: dict, path: Path) -> Tuple[Path, Path]:
 def compare_with_seed(sc: Scenario, result: dict) -> dict:
     """||P_g - P_g,opt||_2 and J of the tuned gains and of Table 4-5 on the tuning scenario."""
     from .bag import Run
-    from .cli import _params
+    from .study import params_snapshot as _params
     from .metrics import compute_metrics
     from .sim import simulate
 

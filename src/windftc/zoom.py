@@ -17,7 +17,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from .metrics import fault_windows
-from .plots import _finish, _new_figure
+from .plots import finish_figure, new_figure
 
 #: Seconds shown before a fault starts and after it ends.
 PAD = 5.0
@@ -90,7 +90,7 @@ def plot_fault_zoom(run, w: Dict, path: Path) -> Optional[Path]:
     for s in series:
         if s[4] not in units:
             units.append(s[4])
-    fig, axes = _new_figure(nrows=len(units), height=2.4)
+    fig, axes = new_figure(nrows=len(units), height=2.4)
     det = detection_instant(run, w)
     for ax, unit in zip(axes, units):
         for key, ch, label, scale, u in series:
@@ -108,7 +108,7 @@ def plot_fault_zoom(run, w: Dict, path: Path) -> Optional[Path]:
         ax.set_xlim(t0, t1)
     title = (f"{run.run_id}: {w['id']} {w.get('kind', '')} on {w.get('target') or '-'} "
              f"({w['start']:g}-{w['end']:g} s)")
-    return _finish(fig, list(axes), path, title)
+    return finish_figure(fig, list(axes), path, title)
 
 
 def plot_fault_zooms(run, outdir) -> List[Path]:

@@ -40,7 +40,7 @@ def _msg(t, names, values):
 
 def test_block_node_equals_component_and_takes_live_params():
     code = ("from windftc_interfaces.blocknode import block_main; "
-            "raise SystemExit(block_main('torque_controller')())")
+            "raise SystemExit(block_main('ch4', 'torque_controller')())")
     proc = subprocess.Popen([sys.executable, "-c", code, "--ros-args", "-p", "scenario:=thesis_ch4"],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     rclpy.init()

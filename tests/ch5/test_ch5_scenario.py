@@ -17,7 +17,7 @@ import pytest
 
 from windftc.bag import Run
 from windftc.fused import FusedLoop, step_by_step
-from windftc.metrics_ch5 import compute_metrics_ch5, params_snapshot
+from windftc.studies.ch5.metrics import compute_metrics_ch5, params_snapshot
 from windftc.sim import build_components, sample_times, simulate
 from windftc_faults.scenario import load_scenario, parse_scenario
 from windftc_interfaces.diagram import CH5, diagram

@@ -1,4 +1,4 @@
-"""DWPFA tuning of the chapter-6 controllers (windftc.tune_ch6): objective, tiny run, recorded gains."""
+"""DWPFA tuning of the chapter-6 controllers (windftc.studies.ch6.tune): objective, tiny run, recorded gains."""
 from __future__ import annotations
 
 import math
@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from windftc.tune_ch6 import (DIVERGED, SPACES, Objective, load_tuned, main, space, tune,
+from windftc.studies.ch6.tune import (DIVERGED, SPACES, Objective, load_tuned, main, space, tune,
                               tuned_overrides)
 
 HERE = Path(__file__).resolve().parent

@@ -190,7 +190,7 @@ def test_drill_lossy_relay_lockstep(tmp_path):
     lockstep re-sends within a few periods, so the run is bit-identical to the clean one and
     the metrics differ by 0 %; the time it costs is printed."""
     from windftc.bag import read_run
-    from windftc.cli import _params
+    from windftc.study import params_snapshot as _params
     from windftc.graph import run_graph
     from windftc_faults.scenario import load_scenario
 
@@ -267,7 +267,7 @@ def test_drill_lossy_relay_wallclock_metrics_within_5_percent(tmp_path):
     (``timeout_periods`` 10 here: with 3, three losses in a row, p = 1e-3 per period, trip the
     supervisor, which is its job.)"""
     from windftc.bag import read_run
-    from windftc.cli import _params
+    from windftc.study import params_snapshot as _params
     from windftc.graph import run_graph
     from windftc_faults.scenario import load_scenario
 

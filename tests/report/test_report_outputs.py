@@ -7,7 +7,8 @@ import pytest
 
 from windftc.metrics import compute_metrics
 from windftc.plots import envelope
-from windftc.summary import compare_runs, report, write_summary
+from windftc.studies.ch4 import write_summary
+from windftc.summary import compare_runs, report
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 FAULTS = [

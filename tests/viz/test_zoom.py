@@ -19,7 +19,7 @@ SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "graph_60s.yaml"
 def run():
     sc = load_scenario(SCENARIO)
     r = simulate(sc)
-    from windftc.cli import _params
+    from windftc.study import params_snapshot as _params
 
     return Run("z", Path("."), r.signals, sc.to_dict(), _params(sc), {})
 

@@ -48,7 +48,7 @@ def _section(scenario, name: str) -> Dict[str, Any]:
 def _gains(scenario, value, key: str) -> Dict[str, Any]:
     """A gain mapping given inline or as the name of a tuning result file.
 
-    A string names a ``windftc.tune_ch6`` result (``tuned_ch6_*.yaml``): next
+    A string names a ``windftc.studies.ch6.tune`` result (``tuned_ch6_*.yaml``): next
     to the scenario file, else in ``windftc_control``'s config folder; its
     ``gains`` are used, so the recorded file is the one home of the tuned values.
     """

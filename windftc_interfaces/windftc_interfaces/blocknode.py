@@ -285,7 +285,7 @@ class BlockNode(WindftcNode):
             for j in range(steps - 1, 0, -1):
                 self.component.step((ns - j * per) * 1e-9, *vals)
         t = ns * 1e-9
-        outs = [o.copy() for o in self.component.step(t, *vals)]
+        outs = [np.array(o, dtype=np.float64) for o in self.component.step(t, *vals)]  # copies
         c1 = time.perf_counter()
         self._last_ns = ns
         self._cache = (t, outs)
@@ -303,7 +303,8 @@ class BlockNode(WindftcNode):
         self.last_output_wall = time.monotonic()
 
     def diagnostic_values(self) -> Dict[str, str]:
-        out = {"steps": str(self.steps), "stale samples ignored": str(self.stale),
+        out = {"input topic": ", ".join(i.name for i in self.inputs.values()),
+               "steps": str(self.steps), "stale samples ignored": str(self.stale),
                "burst samples not stepped": str(self.decimated),
                "periods caught up": str(self.caught_up), **self.timer.summary()}
         if hasattr(self.component, "parse_command"):

@@ -15,15 +15,15 @@ seed: 1
 turbine: dfig_1p5mw.yaml
 wind: {profile: thesis_ch6_smo_200s.csv}
 plant: {model: 0, d_f: 0.5, d_h: 0.5}
-# Gains: DWPFA-tuned on thesis_ch6_ase (windftc.tune_ch6, 200 closed-loop runs per set,
+# Gains: DWPFA-tuned on thesis_ch6_ase (windftc.studies.ch6.tune, 200 closed-loop runs per set,
 # seed 0; windftc_control/config/tuned_ch6_{ftsmc,fsmc,speed}.yaml, docs/ch6.md "DWPFA
 # tuning"); per-law current gains, so --set controllers.current.kind=fsmc gets the
-# FSMC's own tuned set.  Hand gains: the schema defaults (python -m windftc.tune_ch6 --compare).
+# FSMC's own tuned set.  Hand gains: the schema defaults (python -m windftc.studies.ch6.tune --compare).
 controllers:
   current:
     kind: ftsmc
     gains:
-      ftsmc: tuned_ch6_ftsmc.yaml   # windftc.tune_ch6 result (docs/ch6.md)
+      ftsmc: tuned_ch6_ftsmc.yaml   # windftc.studies.ch6.tune result (docs/ch6.md)
       fsmc: tuned_ch6_fsmc.yaml
   observer: {kind: smo}
   speed: {gains: tuned_ch6_speed.yaml}

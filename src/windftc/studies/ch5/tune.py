@@ -23,7 +23,7 @@ unstable on the estimated wind; ``both`` is the default for that reason
 
 Usage::
 
-    python -m windftc.tune_ch5 --law fntsmc --nfe 200 --pop 20 --workers 2 --out tuned/ch5_fntsmc.yaml
+    python -m windftc.studies.ch5.tune --law fntsmc --nfe 200 --pop 20 --workers 2 --out tuned/ch5_fntsmc.yaml
 """
 from __future__ import annotations
 
@@ -53,7 +53,7 @@ class Objective:
                  duration: Optional[float] = None):
         from windftc_faults.scenario import load_scenario
 
-        from .campaign import ClosedLoop
+        from windftc.campaign import ClosedLoop
 
         sc0 = load_scenario(scenario)
         self.winds = ("measured", "estimated") if wind == "both" else (wind,)
@@ -143,7 +143,7 @@ def tune(law: str, nfe: int = 200, pop: int = 20, seed: int = 0, workers: int = 
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m windftc.tune_ch5", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m windftc.studies.ch5.tune", description=__doc__.splitlines()[0])
     ap.add_argument("--law", choices=tuple(SPACES), default="fntsmc")
     ap.add_argument("--scenario", default="thesis_ch5")
     ap.add_argument("--nfe", type=int, default=200)

@@ -18,12 +18,13 @@ def _with_torque(sc, law: str):
     return sc.with_overrides(controllers=ctl)
 
 
-def ch5_bench(out: Path, graph_seconds: float = 20.0) -> dict:
-    from .bench import _row, _stepping_time
-    from .cli import _params
-    from .graph import run_graph
-    from .sim import scenario_diagram, simulate
+def ch5_bench(out: Path, graph: bool = True, graph_seconds: float = 20.0) -> dict:
+    from windftc.bench import row, stepping_time
+    from windftc.study import params_snapshot as _params
+    from windftc.graph import run_graph
+    from windftc.sim import scenario_diagram, simulate
 
+    graph_seconds = graph_seconds if graph else 0.0
     res: dict = {}
     print("\nchapter 5 (CART 600 kW, F2, region-II torque laws, 100 Hz)")
     base = load_scenario("thesis_ch5")
@@ -32,7 +33,7 @@ def ch5_bench(out: Path, graph_seconds: float = 20.0) -> dict:
         simulate(sc.with_overrides(duration=1.0), keep=())
         r = simulate(sc, keep=())
         res[law] = {"in_process": r.realtime_factor}
-        _row(f"thesis_ch5 {law}: in-process fused ({sc.duration:g} s)",
+        row(f"thesis_ch5 {law}: in-process fused ({sc.duration:g} s)",
              f"{r.wall_time:7.2f} s  {r.realtime_factor:9.0f}x real time "
              f"({r.wall_time / r.steps * 1e6:.2f} us/step)")
     if graph_seconds > 0:
@@ -40,16 +41,16 @@ def ch5_bench(out: Path, graph_seconds: float = 20.0) -> dict:
         gdir = Path(out) / "bench-graph-thesis_ch5"
         shutil.rmtree(gdir, ignore_errors=True)
         run = run_graph(g_sc, gdir, _params(g_sc))
-        stepping = _stepping_time((gdir / "logs" / "plant.log").read_text().splitlines())
+        stepping = stepping_time((gdir / "logs" / "plant.log").read_text().splitlines())
         rtf = g_sc.duration / stepping
         res["graph"] = rtf
-        _row(f"thesis_ch5 fntsmc: graph lockstep, {len(scenario_diagram(g_sc).blocks)} nodes "
+        row(f"thesis_ch5 fntsmc: graph lockstep, {len(scenario_diagram(g_sc).blocks)} nodes "
              f"({graph_seconds:g} s)", f"{rtf:7.1f}x real time while stepping ({stepping:.1f} s; "
              f"complete {not run.incomplete})", ">= 1x", rtf >= 1.0)
     return res
 
 
-def main() -> int:  # python -m windftc.bench_ch5
+def main() -> int:  # python -m windftc.studies.ch5.bench
     ch5_bench(Path(".bench"))
     return 0
 

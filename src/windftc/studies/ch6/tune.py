@@ -5,7 +5,7 @@ Each evaluation is one complete fused-loop run of the fault scenario (default
 F3 windows on, ~1.1 s per run in-process) with the tuned block rebuilt from the
 candidate (:class:`windftc.campaign.ClosedLoop`), on ``--workers`` threads
 (the fused loop is ``nogil``).  The metrics are those of the report
-(:func:`windftc.metrics_ch6.compute_metrics_ch6`, full rate, first 0.5 s
+(:func:`windftc.studies.ch6.metrics.compute_metrics_ch6`, full rate, first 0.5 s
 skipped).  ``thesis_ch6_smo`` (sec. 6.5, 200 s, other windows and fault
 kinds) is not used by the tuner: it is the held-out check (``--compare``).
 
@@ -44,13 +44,13 @@ is DWPFA's (``--seed``): wind file and plant are deterministic.
 
 Usage::
 
-    python -m windftc.tune_ch6 --loop current --kind ftsmc --nfe 200 --pop 20 --seed 0 --workers 1 \
+    python -m windftc.studies.ch6.tune --loop current --kind ftsmc --nfe 200 --pop 20 --seed 0 --workers 1 \
         --out windftc_control/config/tuned_ch6_ftsmc.yaml
-    python -m windftc.tune_ch6 --loop current --kind fsmc --nfe 200 --pop 20 --seed 0 --workers 1 \
+    python -m windftc.studies.ch6.tune --loop current --kind fsmc --nfe 200 --pop 20 --seed 0 --workers 1 \
         --out windftc_control/config/tuned_ch6_fsmc.yaml
-    python -m windftc.tune_ch6 --loop speed --nfe 200 --pop 20 --seed 0 --workers 1 \
+    python -m windftc.studies.ch6.tune --loop speed --nfe 200 --pop 20 --seed 0 --workers 1 \
         --current-gains windftc_control/config/tuned_ch6_ftsmc.yaml --out windftc_control/config/tuned_ch6_speed.yaml
-    python -m windftc.tune_ch6 --compare windftc_control/config/tuned_ch6_*.yaml   # hand vs tuned, full runs
+    python -m windftc.studies.ch6.tune --compare windftc_control/config/tuned_ch6_*.yaml   # hand vs tuned, full runs
 """
 from __future__ import annotations
 
@@ -161,8 +161,8 @@ class Objective:
                  fixed: Optional[Mapping[str, Mapping[str, Any]]] = None):
         from windftc_faults.scenario import load_scenario
 
-        from .campaign import ClosedLoop
-        from .metrics_ch6 import params_snapshot
+        from windftc.campaign import ClosedLoop
+        from .metrics import params_snapshot
 
         sp = space(loop, kind)
         sc = hand_scenario(load_scenario(scenario))
@@ -213,8 +213,8 @@ class Objective:
 
     def score(self, sig) -> Tuple[float, Dict[str, float]]:
         """J and its parts from the recorded signals of one run."""
-        from .bag import Run
-        from .metrics_ch6 import compute_metrics_ch6
+        from windftc.bag import Run
+        from .metrics import compute_metrics_ch6
 
         vr, cref = sig["dfig_rotor_voltage"], sig["dfig_current_ref"]
         for k in RECORD:
@@ -300,9 +300,9 @@ def full_metrics(scenario: str, over: Optional[Mapping[str, Mapping[str, Any]]] 
     """
     from windftc_faults.scenario import load_scenario
 
-    from .bag import Run
-    from .campaign import ClosedLoop
-    from .metrics_ch6 import compute_metrics_ch6, params_snapshot
+    from windftc.bag import Run
+    from windftc.campaign import ClosedLoop
+    from .metrics import compute_metrics_ch6, params_snapshot
 
     sc = load_scenario(scenario)
     if hand:
@@ -370,7 +370,7 @@ def format_compare(rows: Sequence[Mapping[str, Any]]) -> str:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m windftc.tune_ch6", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m windftc.studies.ch6.tune", description=__doc__.splitlines()[0])
     ap.add_argument("--loop", choices=("current", "speed"), default="current")
     ap.add_argument("--kind", choices=("ftsmc", "fsmc"), default="ftsmc",
                     help="current law (the speed loop is FTSMC only)")
@@ -397,7 +397,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     r = tune(a.loop, a.kind, a.nfe, a.pop, a.seed, a.workers, a.scenario, a.duration, fixed=fixed)
     if a.current_gains:
         r["current_gains_file"] = str(a.current_gains)
-    from .tune_ch5 import emit_result
+    from windftc.studies.ch5.tune import emit_result
 
     emit_result(r, a.out)
     return 0

@@ -41,10 +41,6 @@ def params_snapshot(sc, overrides: Optional[Mapping[str, Mapping]] = None) -> di
     turbine: Dict[str, Any] = {}
     for b in dia.blocks:
         kw = dict(over.get(b.name, {})) if b.name != "plant" else {}
-        if b.name == "torque_controller" and "values" in kw:
-            kw = {"gains": kw.pop("values")}
-        if b.name in ("wind_estimator", "torque_loss"):
-            kw = {}
         comp = build_component(b, sc, **kw)
         effective[b.name] = _plain(comp.effective_params())
         if b.name == "plant":
@@ -193,13 +189,13 @@ def _label(run) -> str:
     return f"{algo} ({c['wind']} wind)" if c.get("wind") == "estimated" else str(algo)
 
 
-def report_ch5(run, outdir, plots: bool = True) -> Dict[str, Any]:
+def report_ch5(run, outdir, plots: bool = True, **_metric_kw) -> Dict[str, Any]:
     """Metrics, plots and summary of one ch5 run (``windftc report`` on a ch5 bag)."""
     import json
     from pathlib import Path
 
-    from .plots_ch5 import make_plots_ch5
-    from .summary import _controllers, _render, _scenario_table
+    from .plots import make_plots_ch5
+    from windftc.summary import controllers_text, render, scenario_table
 
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
@@ -210,14 +206,14 @@ def report_ch5(run, outdir, plots: bool = True) -> Dict[str, Any]:
     seed = SEED_ETA.get(str(algo))
     intro = [("run", run.run_id),
              ("scenario", f"{sc.get('name', '?')} (diagram ch5, duration {sc.get('duration')} s)"),
-             ("controllers", _controllers(run)),
+             ("controllers", controllers_text(run)),
              ("mode", (run.meta or {}).get("mode", "not recorded")),
              ("thesis eta_aero / eta_elec", f"{seed[0]} / {seed[1]} %" if seed else "—")]
     notes = ["eta_aero = sum P_a / sum P_a*, eta_elec = sum P_e / sum P_a*, P_a* = 1/2 rho pi R^2 v^3 "
              "Cp_max at the true effective wind (eq. ENERGIES__S1_). Tracking statistics skip the first "
              f"{m['settle_s']:g} s; 'after' is from the F2 onset on."]
-    tables = [_scenario_table(run), ("Chapter-5 metrics", ("metric", "value", "unit"), metric_rows(m))]
-    md, page = _render(f"windftc run report: {run.run_id}", intro, tables, pngs, out, notes)
+    tables = [scenario_table(run), ("Chapter-5 metrics", ("metric", "value", "unit"), metric_rows(m))]
+    md, page = render(f"windftc run report: {run.run_id}", intro, tables, pngs, out, notes)
     md_path, html_path = out / "summary.md", out / "summary.html"
     md_path.write_text(md)
     html_path.write_text(page)
@@ -230,8 +226,8 @@ def compare_ch5(runs, labels=None, outdir=".") -> Dict[str, Any]:
     import json
     from pathlib import Path
 
-    from .plots_ch5 import plot_compare_ch5
-    from .summary import _render
+    from .plots import plot_compare_ch5
+    from windftc.summary import render
 
     if labels is None or list(labels) == [r.run_id for r in runs]:
         labels = [_label(r) for r in runs]
@@ -252,7 +248,7 @@ def compare_ch5(runs, labels=None, outdir=".") -> Dict[str, Any]:
     plot = plot_compare_ch5(runs, labels, out / "compare_ch5.png")
     intro = [("runs", ", ".join(f"{lab} = {r.run_id}" for lab, r in zip(labels, runs))),
              ("scenario", (runs[0].scenario or {}).get("name", "?"))]
-    md, page = _render("windftc chapter-5 comparison", intro,
+    md, page = render("windftc chapter-5 comparison", intro,
                        [("Main metrics", header, [[r[k] for k in keys] for r in rows])], [plot], out)
     md_path, html_path = out / "compare.md", out / "compare.html"
     md_path.write_text(md)

@@ -30,8 +30,8 @@ def params_snapshot(sc, over: Optional[Mapping[str, Mapping]] = None) -> dict:
     """Parameter snapshot of a ch6 run: the effective parameters of every block (plant included)."""
     from windftc_interfaces.diagram import build_component
 
-    from .cli import _plain
-    from .sim import scenario_diagram
+    from windftc.study import plain as _plain
+    from windftc.sim import scenario_diagram
 
     over = over or {}
     effective = {b.name: _plain(build_component(b, sc, **dict(over.get(b.name, {}))).effective_params())
@@ -183,13 +183,13 @@ def _f(x, spec=".4g") -> str:
     return "—" if x is None else format(x, spec)
 
 
-def report_ch6(run, outdir, plots: bool = True) -> Dict[str, Any]:
+def report_ch6(run, outdir, plots: bool = True, **_metric_kw) -> Dict[str, Any]:
     """Metrics, plots and summary of one ch6 run (``windftc report`` on a ch6 bag)."""
     import json
     from pathlib import Path
 
-    from .plots_ch6 import make_plots_ch6
-    from .summary import _controllers, _render
+    from .plots import make_plots_ch6
+    from windftc.summary import controllers_text, render
 
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
@@ -199,7 +199,7 @@ def report_ch6(run, outdir, plots: bool = True) -> Dict[str, Any]:
     intro = [("run", run.run_id),
              ("scenario", f"{sc.get('name', '?')} (diagram ch6, duration {sc.get('duration')} s, "
                           f"dt {sc.get('dt')} s)"),
-             ("controllers", _controllers(run)),
+             ("controllers", controllers_text(run)),
              ("mode", (run.meta or {}).get("mode", "not recorded"))]
     notes = ["All statistics at the full 5 kHz current-loop rate, skipping the first "
              f"{m['settle_s']:g} s. P_s,ref = -L_m V_s i_qr,ref / L_s (eq. 6-13), Q_s,ref = 0 (eq. 6-18); "
@@ -210,7 +210,7 @@ def report_ch6(run, outdir, plots: bool = True) -> Dict[str, Any]:
     tables = [("F3 windows and detection", ("channel", "kind", "value", "start (s)", "end (s)", "delay (ms)",
                                             "flagged fraction", "release (ms)", "wrong-axis samples"), wrows),
               ("Chapter-6 metrics", ("metric", "value", "unit"), metric_rows(m))]
-    md, page = _render(f"windftc run report: {run.run_id}", intro, tables, pngs, out, notes)
+    md, page = render(f"windftc run report: {run.run_id}", intro, tables, pngs, out, notes)
     md_path, html_path = out / "summary.md", out / "summary.html"
     md_path.write_text(md)
     html_path.write_text(page)
@@ -228,8 +228,8 @@ def compare_ch6(runs, labels=None, outdir=".") -> Dict[str, Any]:
     import json
     from pathlib import Path
 
-    from .plots_ch6 import plot_compare_ch6
-    from .summary import _render
+    from .plots import plot_compare_ch6
+    from windftc.summary import render
 
     if labels is None or list(labels) == [r.run_id for r in runs]:
         labels = [_label(r) for r in runs]
@@ -248,7 +248,7 @@ def compare_ch6(runs, labels=None, outdir=".") -> Dict[str, Any]:
     intro = [("runs", ", ".join(f"{lab} = {r.run_id}" for lab, r in zip(labels, runs))),
              ("scenario", ", ".join(sorted({str((r.scenario or {}).get("name", "?")) for r in runs})))]
     table_rows = [[(_f(r[k]) if isinstance(r[k], float) else r[k]) for k in keys] for r in rows]
-    md, page = _render("windftc chapter-6 comparison", intro, [("Main metrics", header, table_rows)], [plot], out)
+    md, page = render("windftc chapter-6 comparison", intro, [("Main metrics", header, table_rows)], [plot], out)
     md_path, html_path = out / "compare.md", out / "compare.html"
     md_path.write_text(md)
     html_path.write_text(page)

@@ -1,0 +1,1 @@
+"""One study per chapter (registered as ``windftc.studies`` entry points, see :mod:`windftc.study`)."""

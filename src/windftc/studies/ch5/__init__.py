@@ -1,0 +1,25 @@
+"""The chapter-5 study: the 600 kW CART turbine in region II with the F2 torque loss (diagram ``ch5``).
+
+Metrics, report and comparison in :mod:`.metrics`, figures in :mod:`.plots`,
+DWPFA tuning in :mod:`.tune`.
+"""
+from __future__ import annotations
+
+from windftc.study import Study
+from windftc.summary import fmt
+
+from .bench import ch5_bench
+from .metrics import (COMPARE_KEYS, REPORT_TOPICS_CH5, compare_ch5, compute_metrics_ch5, params_snapshot,
+                      report_ch5)
+
+def headline(m) -> str:
+    """The line ``windftc report`` prints."""
+    return (f"eta_aero = {fmt(m.get('eta_aero'), '.2f')} %   eta_elec = {fmt(m.get('eta_elec'), '.2f')} %   "
+            f"max |e| after F2 = {fmt(m.get('e_max_after'))} rad/s")
+
+
+STUDY = Study(
+    name="ch5", diagrams=("ch5",), report_topics=REPORT_TOPICS_CH5,
+    metrics=compute_metrics_ch5, report=report_ch5, compare=compare_ch5,
+    params_snapshot=params_snapshot, compare_keys=COMPARE_KEYS, headline=headline, bench=ch5_bench,
+)

@@ -1,0 +1,48 @@
+"""Chapter 6 rows of ``windftc bench``: thesis_ch6_ase / _smo in-process and through the graph."""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+from windftc_faults.scenario import load_scenario
+
+from windftc.bench import row, stepping_time
+from windftc.sim import simulate
+
+
+def ch6_bench(out: Path, graph: bool = True, graph_seconds: float = 1.0) -> dict:
+    """Chapter 6 (5 kHz DFIG diagram): real-time factors in-process and through the graph.
+
+    In-process: the whole scenario (fused loop, no bag, after a warm-up run).
+    Graph: the first ``graph_seconds`` of it (lockstep, one process per block,
+    recorded), stepping time from the plant log.  Real time at the current-loop
+    rate means 5000 lockstep samples per wall second (factor >= 1).
+    """
+    from windftc.graph import run_graph
+    from windftc.study import params_snapshot as _params
+
+    graph_seconds = graph_seconds if graph else 0.0
+
+    res = {}
+    print("\nchapter 6 (DFIG, current loop 5 kHz, speed loop 100 Hz inside it)")
+    for name in ("thesis_ch6_ase", "thesis_ch6_smo"):
+        sc = load_scenario(name)
+        simulate(sc.with_overrides(duration=0.1), keep=())
+        r = simulate(sc, keep=())
+        res[name] = {"in_process": r.realtime_factor}
+        row(f"{name}: in-process fused ({sc.duration:g} s)",
+             f"{r.wall_time:7.2f} s  {r.realtime_factor:9.1f}x real time "
+             f"({r.wall_time / r.steps * 1e6:.2f} us/step)")
+        if graph_seconds > 0:
+            g_sc = sc.with_overrides(duration=graph_seconds)
+            gdir = out / f"bench-graph-{name}"
+            shutil.rmtree(gdir, ignore_errors=True)
+            run = run_graph(g_sc, gdir, _params(g_sc))
+            stepping = stepping_time((gdir / "logs" / "plant.log").read_text().splitlines())
+            rtf = g_sc.duration / stepping
+            res[name]["graph"] = rtf
+            row(f"{name}: graph lockstep, {len(scenario_diagram(sc).blocks)} nodes ({graph_seconds:g} s)",
+                 f"{rtf:7.3f}x real time while stepping ({stepping:.1f} s, "
+                 f"{g_sc.n_steps / stepping:,.0f} samples/s; complete {not run.incomplete})",
+                 ">= 1x (5 kHz real time)", rtf >= 1.0)
+    return res

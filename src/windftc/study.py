@@ -1,0 +1,154 @@
+"""Studies: what is specific to one diagram (chapter), looked up by the generic commands.
+
+A :class:`Study` declares, for the diagrams it serves, the topics a report
+decodes, the metrics, the report and comparison writers, the parameter
+snapshot of a run, the tunable blocks and the objective, and its bench rows.
+Studies are registered by entry point (group ``windftc.studies``, one per
+chapter module in :mod:`windftc.studies`), so ``windftc report / tune /
+campaign / bench`` and :func:`windftc.open_run` never branch on a chapter:
+they call :func:`study_for` and use what it returns.  A new chapter is a new
+study module and one entry-point line.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from importlib.metadata import entry_points
+from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple
+
+#: The entry-point group studies register under.
+GROUP = "windftc.studies"
+
+
+@dataclass(frozen=True)
+class Tunable:
+    """A block whose law a study can tune.
+
+    Parameters
+    ----------
+    block : str
+        Block name in the diagram.
+    selection : str
+        Name of the block's selection that picks the law (``algorithm``, ``kind``).
+    laws : tuple of str
+        The laws that can be tuned.
+    params : mapping law -> tuple of names
+        The parameters searched for each law (their ``Param.tune`` bounds).
+    scenario_key : str
+        Where a law's gains go in the scenario (``controllers.pitch``, ...).
+    """
+
+    block: str
+    selection: str
+    laws: Tuple[str, ...]
+    params: Mapping[str, Tuple[str, ...]]
+    scenario_key: str
+
+
+@dataclass(frozen=True)
+class Study:
+    """What one chapter adds to the generic commands (see the module docstring)."""
+
+    name: str
+    diagrams: Tuple[str, ...]
+    report_topics: Tuple[str, ...]
+    metrics: Callable[[Any], Dict[str, Any]]
+    report: Callable[..., Dict[str, Any]]
+    compare: Callable[..., Dict[str, Any]]
+    params_snapshot: Callable[[Any, Mapping[str, Mapping[str, Any]]], Dict[str, Any]]
+    compare_keys: Tuple[str, ...] = ()
+    #: tunable blocks by name (``windftc tune --block``); the first is the default
+    tunables: Mapping[str, Tunable] = field(default_factory=dict)
+    #: ``objective(metrics) -> float`` minimised by ``windftc tune`` (lower is better)
+    objective: Optional[Callable[[Mapping[str, Any]], float]] = None
+    #: ``headline(metrics) -> str``: the one line ``windftc report`` prints
+    headline: Callable[[Mapping[str, Any]], str] = lambda m: ""
+    #: ``bench(out_dir, graph_seconds) -> dict`` rows printed by ``windftc bench``
+    bench: Optional[Callable[..., Dict[str, Any]]] = None
+
+
+_CACHE: Dict[str, Study] = {}
+
+
+def studies() -> Dict[str, Study]:
+    """Every registered study by name (loaded once from the entry points)."""
+    if not _CACHE:
+        for ep in entry_points(group=GROUP):
+            st = ep.load()
+            if not isinstance(st, Study):
+                raise TypeError(f"entry point {ep.name} = {ep.value} is not a windftc Study")
+            _CACHE[st.name] = st
+    return _CACHE
+
+
+def study_for(diagram: Optional[str]) -> Study:
+    """The study serving ``diagram`` (``None``: ``ch4``)."""
+    name = diagram or "ch4"
+    for st in studies().values():
+        if name in st.diagrams:
+            return st
+    raise KeyError(f"no study serves diagram {name!r} (registered: "
+                   f"{', '.join(d for s in studies().values() for d in s.diagrams) or 'none'}); "
+                   f"is the windftc package installed (pip install -e .)?")
+
+
+def study_of_run(run) -> Study:
+    """The study of a recorded run (from its ``scenario.yaml``)."""
+    return study_for((getattr(run, "scenario", None) or {}).get("diagram"))
+
+
+def study_of_scenario(sc) -> Study:
+    return study_for(getattr(sc, "diagram", None))
+
+
+def params_snapshot(sc, node_params: Optional[Mapping[str, Mapping[str, Any]]] = None) -> Dict[str, Any]:
+    """``params.yaml`` of a run: the study's snapshot with the nodes' start-up values applied."""
+    return study_of_scenario(sc).params_snapshot(sc, block_overrides(sc, node_params))
+
+
+def block_overrides(sc, node_params: Optional[Mapping[str, Mapping[str, Any]]]) -> Dict[str, dict]:
+    """ROS parameters given per node (``--node-param``) -> component factory arguments.
+
+    A node passes its start-up values that are block parameters (schema entries
+    and selections) to the block's factory under the same names; the launcher
+    builds each component the same way, so ``params.yaml`` records what ran.
+    Node-level parameters (``lockstep``, ``diagnostics_period``, ...) reach no factory.
+    """
+    from windftc_interfaces.component import block_values
+    from windftc_interfaces.diagram import build_component, diagram
+
+    out: Dict[str, dict] = {}
+    dia = diagram(getattr(sc, "diagram", None) or "ch4")
+    for node, values in (node_params or {}).items():
+        if node not in dia.names or dia.block(node).update_inputs:
+            continue  # the plant's ROS parameters steer the run, not the model
+        known = block_values(build_component(dia.block(node), sc))
+        out[node] = {k: v for k, v in values.items() if k in known}
+    return out
+
+
+def effective_params(sc, overrides: Optional[Mapping[str, Mapping[str, Any]]] = None,
+                     skip: Sequence[str] = ()) -> Dict[str, Any]:
+    """Effective parameters of every block (file units), built as the nodes build them."""
+    from windftc_interfaces.diagram import build_component, diagram
+
+    over = overrides or {}
+    return {b.name: plain(build_component(b, sc, **dict(over.get(b.name, {}))).effective_params())
+            for b in diagram(getattr(sc, "diagram", None) or "ch4").blocks if b.name not in skip}
+
+
+def plain(x):
+    """YAML/JSON-safe copy of nested parameters (NumPy scalars to Python numbers)."""
+    if isinstance(x, Mapping):
+        return {str(k): plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [plain(v) for v in x]
+    if isinstance(x, (int, float, str, bool)) or x is None:
+        return x
+    try:
+        return x.item()  # NumPy scalar
+    except AttributeError:
+        return str(x)
+
+
+__all__ = ["Study", "Tunable", "studies", "study_for", "study_of_run", "study_of_scenario",
+           "params_snapshot", "block_overrides", "effective_params", "plain", "GROUP"]
