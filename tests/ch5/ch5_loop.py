@@ -1,99 +1,86 @@
-"""Closed loop of chapter 5 for the tests: CART + F2 + region-II law (+ wind estimator).
+"""Chapter-5 runs for the tests: the declared ``ch5`` diagram, in-process.
 
-One compiled loop calls the same kernels the components hold.
+Every run is the shipped scenario ``thesis_ch5`` with overrides (the law,
+the wind, the F2 window, the plant's start, gains), run by
+:func:`windftc.sim.simulate` (the fused loop of :data:`windftc_interfaces.diagram.CH5`:
+plant -> wind estimator -> region-II torque law -> F2 torque loss -> plant).
+Outputs are read by contract channel name: ``run["torque_law.e"]``.
 """
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Mapping, Optional
+
 import numpy as np
-from numba import njit
 
-from windftc_control.region2 import _law_step
-from windftc_control.smc import FNTSMC, SMC, SOFTSMC
-from windftc_control.wind_estimator import WindSpeedEstimator, wse_output
-from windftc_faults.torque_loss import TorqueLoss, zeta_f
-from windftc_plant.cart import DT, CartTurbine, cart_output, cart_update
+from windftc.sim import simulate
+from windftc_faults.scenario import Scenario, apply_text_overrides, load_scenario
+from windftc_interfaces.diagram import CH5
+from windftc_plant.wind_ch5 import ch5_profile_text
 
-COLS = ("t", "omega_r", "omega_ref", "e", "s", "T_ref", "T_g", "P_a", "P_e", "v", "v_hat",
-        "zeta", "omega_g", "T_ls")
-IDX = {c: i for i, c in enumerate(COLS)}
+#: every port of the diagram (a 1000 s run at 100 Hz is small)
+TOPICS = CH5.vector_topics
 
 
-@njit(cache=False)
-def _run(law, wind, n, pst, ppar, cst, cpar, w1, w2, fst, fpar, est, epar, use_est, colloc, rec):
-    y = np.zeros(10)
-    inp = np.zeros(3)
-    cm = np.zeros(4)
-    co = np.zeros(6)
-    em = np.zeros(3)
-    eo = np.zeros(3)
-    for k in range(n):
-        t = k * DT
-        v = wind[k]
-        cart_output(t, pst, ppar, y)
-        em[0], em[1], em[2] = y[0], y[2], 0.0
-        wse_output(t, est, epar, em, eo)
-        cm[0], cm[1], cm[2], cm[3] = (y[1] / ppar[8] if colloc else y[0]), y[2], (eo[0] if use_est else v), 0.0
-        _law_step(law, t, cst, cpar, w1, w2, cm, co)
-        z = zeta_f(t, fpar)
-        inp[0], inp[1], inp[2] = z * co[0], v, 0.0
-        rec[k, 0] = t
-        rec[k, 1] = y[0]
-        rec[k, 2] = co[3]
-        rec[k, 3] = co[1]
-        rec[k, 4] = co[2]
-        rec[k, 5] = co[0]
-        rec[k, 6] = y[2]
-        rec[k, 7] = y[5]
-        rec[k, 8] = y[6]
-        rec[k, 9] = v
-        rec[k, 10] = eo[0]
-        rec[k, 11] = z
-        rec[k, 12] = y[1]
-        rec[k, 13] = y[4]
-        cart_update(t, pst, ppar, inp)
+def scenario(law: str = "fntsmc", *, duration: Optional[float] = None, wind: Optional[Mapping] = None,
+             fault: bool = True, estimator: bool = False, omega_r0: Optional[float] = None,
+             gains: Optional[Mapping[str, float]] = None) -> Scenario:
+    """``thesis_ch5`` with the given law and overrides (the file's own values otherwise).
 
-
-LAW_CODES = {"smc": (0, SMC), "softsmc": (1, SOFTSMC), "fntsmc": (2, FNTSMC)}
-
-
-def run(law: str, wind, *, fault: bool = False, use_estimator: bool = False, omega_r0=None,
-        ctrl=None, est_kw=None, colloc=True, plant_kw=None, **gains):
-    """Simulate ``len(wind)`` steps; returns ``(rec, turbine, controller)``."""
-    code, cls = LAW_CODES[law]
-    over = dict(plant_kw or {})
+    ``wind``: a wind mapping of the scenario schema (e.g. ``{"constant": 5.2}``);
+    ``fault=False`` drops F2; ``estimator`` runs the law on the EKF's wind
+    (``controllers.torque.wind=estimated``); ``omega_r0`` the plant's start
+    (``controllers.plant.omega_r0``; default lambda_opt v(0)/R); ``gains`` of the law.
+    """
+    items = [f"controllers.torque.algorithm={law}",
+             f"controllers.torque.wind={'estimated' if estimator else 'measured'}"]
+    if duration is not None:
+        items.append(f"duration={duration}")
+    if not fault:
+        items.append("drop=F2")
     if omega_r0 is not None:
-        over["omega_r0"] = omega_r0
-    turb = CartTurbine(v0=float(wind[0]), **over)
-    c = ctrl or cls(turb, **gains)
-    c.reset()
-    f = TorqueLoss(enabled=1.0 if fault else 0.0)
-    e = WindSpeedEstimator(turb, v0=float(wind[0]) if not use_estimator else 5.0, **(est_kw or {}))
-    arrs = c.arrays()
-    w1 = arrs[2] if len(arrs) > 2 else np.zeros(1)
-    w2 = arrs[3] if len(arrs) > 3 else np.zeros(1)
-    n = len(wind)
-    rec = np.zeros((n, len(COLS)))
-    pst, ppar = turb.arrays()
-    fst, fpar = f.arrays()
-    est, epar = e.arrays()
-    _run(code, np.ascontiguousarray(wind, dtype=float), n, pst, ppar, arrs[0], arrs[1], w1, w2,
-         fst, fpar, est, epar, bool(use_estimator), bool(colloc), rec)
-    return rec, turb, c
+        items.append(f"controllers.plant.omega_r0={omega_r0}")
+    items += [f"controllers.torque.gains.{k}={v}" for k, v in (gains or {}).items()]
+    sc = apply_text_overrides(load_scenario("thesis_ch5"), items)
+    return sc.with_overrides(wind=wind) if wind is not None else sc
 
 
-def efficiencies(rec, turb, t0: float = 0.0):
+def seeded_wind_file(directory: Path, seed: int) -> dict:
+    """The chapter-5 wind model with another seed, written as a profile (same generator as
+    the shipped ``thesis_ch5_1000s.csv``, :mod:`windftc_plant.wind_ch5`); returns the wind mapping."""
+    path = Path(directory) / f"ch5_wind_seed{seed}.csv"
+    path.write_text(ch5_profile_text(seed))
+    return {"profile": str(path), "shear_tower_shadow": False}
+
+
+class Ch5Run:
+    """A finished run: ``run["topic.channel"]`` (contract names), ``run.t``, ``run.plant``."""
+
+    def __init__(self, res):
+        self.result = res
+        self.signals = res.signals
+        self.plant = res.components["plant"]
+        self.t = res.signals[TOPICS[0]].t
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        topic, _, channel = key.partition(".")
+        return self.signals[topic][channel]
+
+    @property
+    def zeta(self) -> np.ndarray:
+        """zeta_f applied to the torque: 1 - the F2 loss fraction of ``fault_state``."""
+        return 1.0 - self["fault_state.F2"]
+
+
+def run(sc: Scenario) -> Ch5Run:
+    """Simulate ``sc`` in-process, keeping every port."""
+    return Ch5Run(simulate(sc, keep=TOPICS))
+
+
+def efficiencies(r: Ch5Run, t0: float = 0.0):
     """eta_aero, eta_elec (%) of eq. ENERGIES__S1_ over t >= t0."""
-    m = rec[:, 0] >= t0
-    v = turb.values
-    pstar = 0.5 * v["air_density"] * np.pi * v["radius"] ** 2 * rec[m, 9] ** 3 * turb.cp_max
+    m = r.t >= t0
+    v = r.plant.values
+    pstar = 0.5 * v["air_density"] * np.pi * v["radius"] ** 2 * r["cart_truth.v_w"][m] ** 3 * r.plant.cp_max
     den = pstar.sum()
-    return 100.0 * rec[m, 7].sum() / den, 100.0 * rec[m, 8].sum() / den
-
-
-def turbulent_wind(duration: float = 1000.0, seed: int = 5, mean: float = 5.2, ti: float = 0.12):
-    """Seeded region-II wind (StochasticHubWind, clipped to 3.4..6.7 m/s as in sec. 5.4)."""
-    from windftc_plant.wind import StochasticHubWind
-
-    w = StochasticHubWind(mean, turbulence_intensity=ti, seed=seed, dt=0.1, v_min=3.4, v_max=6.7)
-    t = np.arange(int(round(duration / DT))) * DT
-    return w.at(t)
+    return 100.0 * r["cart_truth.p_a"][m].sum() / den, 100.0 * r["cart_truth.p_e"][m].sum() / den

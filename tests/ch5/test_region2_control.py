@@ -7,7 +7,7 @@ controller's error, ``e_rotor = w_ref - w_r`` the true rotor-speed error.
 import numpy as np
 import pytest
 
-from ch5_loop import IDX, efficiencies, run, turbulent_wind
+from ch5_loop import efficiencies, run, scenario
 from windftc_control.smc import FNTSMC, FNTSMC_SCHEMA, SMC, SOFTSMC, fntsmc_output, smc_output, \
     softsmc_output
 from windftc_plant.cart import CartTurbine
@@ -15,33 +15,26 @@ from windftc_plant.cart import CartTurbine
 LAWS = ("smc", "softsmc", "fntsmc")
 
 
+STEP = dict(duration=120.0, wind={"constant": 5.2}, fault=False, omega_r0=1.6)
+
+
 @pytest.fixture(scope="module")
 def step_runs():
     """Constant 5.2 m/s, rotor started 0.35 rad/s below w_ref, 120 s, no fault."""
-    w = np.full(12000, 5.2)
-    return {law: run(law, w, omega_r0=1.6)[0] for law in LAWS}
+    return {law: run(scenario(law, **STEP)) for law in LAWS}
 
 
 @pytest.fixture(scope="module")
-def wind():
-    return turbulent_wind(1000.0, seed=5)
-
-
-@pytest.fixture(scope="module")
-def turbulent_runs(wind):
-    out = {}
-    for law in LAWS:
-        for fault in (False, True):
-            rec, turb, _ = run(law, wind, fault=fault)
-            out[law, fault] = (rec, turb)
-    return out
+def turbulent_runs():
+    """thesis_ch5 (shipped seeded wind, 1000 s) with and without F2, every law."""
+    return {(law, fault): run(scenario(law, fault=fault)) for law in LAWS for fault in (False, True)}
 
 
 @pytest.mark.parametrize("law", LAWS)
 def test_tracking_error_converges_true_wind(step_runs, law):
-    rec = step_runs[law]
-    t, e = rec[:, IDX["t"]], rec[:, IDX["e"]]
-    er = rec[:, IDX["omega_ref"]] - rec[:, IDX["omega_r"]]
+    r = step_runs[law]
+    t, e = r.t, r["torque_law.e"]
+    er = r["torque_law.omega_r_ref"] - r["cart_truth.omega_r"]
     assert abs(e[0]) > 0.3
     assert np.abs(e[t >= 10.0]).max() <= 1e-2       # within 1e-2 rad/s after 10 s
     assert np.abs(e[t >= 30.0]).max() <= 1e-3       # within 1e-3 rad/s after 30 s
@@ -52,8 +45,8 @@ def test_tracking_error_converges_true_wind(step_runs, law):
 
 
 def test_fntsmc_reaches_surface_in_finite_time(step_runs):
-    rec = step_runs["fntsmc"]
-    t, s = rec[:, IDX["t"]], rec[:, IDX["s"]]
+    r = step_runs["fntsmc"]
+    t, s = r.t, r["torque_law.s"]
     phi_bl = FNTSMC_SCHEMA["Phi"].default
     assert abs(s[0]) > 1.0
     out = np.nonzero(np.abs(s) > phi_bl)[0]
@@ -64,26 +57,28 @@ def test_fntsmc_reaches_surface_in_finite_time(step_runs):
 
 @pytest.mark.parametrize("law", LAWS)
 def test_tracking_under_torque_loss(turbulent_runs, law):
-    rec, turb = turbulent_runs[law, True]
-    rec0, _ = turbulent_runs[law, False]
-    t, e = rec[:, IDX["t"]], rec[:, IDX["e"]]
+    r = turbulent_runs[law, True]
+    r0 = turbulent_runs[law, False]
+    t, e = r.t, r["torque_law.e"]
     late = t >= 600.0
-    assert rec[late, IDX["zeta"]].min() < 0.71     # the fault is really there
+    assert r.zeta[late].min() < 0.71               # the fault is really there
+    assert r0.zeta.min() == 1.0                    # and absent without F2
     assert np.abs(e[late]).max() <= 0.015
     assert np.sqrt(np.mean(e[late] ** 2)) <= 3e-3
     # fault-tolerant: the efficiency hardly changes (eq. ENERGIES__S1_)
-    ea, ee = efficiencies(rec, turb)
-    ea0, ee0 = efficiencies(rec0, turb)
+    ea, ee = efficiencies(r)
+    ea0, ee0 = efficiencies(r0)
     assert ea >= 99.0 and ee >= 90.0
     assert abs(ea - ea0) <= 0.2
 
 
 @pytest.mark.parametrize("law", LAWS)
 def test_torque_limits(turbulent_runs, law):
-    rec, turb = turbulent_runs[law, True]
-    lo, hi = turb.values["T_g_min"], turb.values["T_g_max"]
-    assert rec[:, IDX["T_ref"]].min() >= lo and rec[:, IDX["T_ref"]].max() <= hi
-    assert rec[:, IDX["T_g"]].min() >= lo - 1e-9 and rec[:, IDX["T_g"]].max() <= hi + 1e-9
+    r = turbulent_runs[law, True]
+    lo, hi = r.plant.values["T_g_min"], r.plant.values["T_g_max"]
+    ref, tg = r["cmd_torque.tau_g_ref"], r["cart_truth.tau_g"]
+    assert ref.min() >= lo and ref.max() <= hi
+    assert tg.min() >= lo - 1e-9 and tg.max() <= hi + 1e-9
 
 
 def test_components_and_validation():
@@ -124,12 +119,12 @@ def test_fntsmc_fractional_terms_match_project_operator():
 
 def test_fntsmc_bumpless_start_option():
     """prehistory=1 (first error held over the memory) removes the R-L start kick."""
-    w = np.full(6000, 5.2)
-    rec0 = run("fntsmc", w, omega_r0=1.6)[0]
-    rec1 = run("fntsmc", w, omega_r0=1.6, prehistory=1.0)[0]
+    step = dict(STEP, duration=60.0)
+    r0 = run(scenario("fntsmc", **step))
+    r1 = run(scenario("fntsmc", gains={"prehistory": 1.0}, **step))
     hi = CartTurbine().values["T_g_max"]
-    assert rec0[:10, IDX["T_ref"]].max() == pytest.approx(hi)   # zero pre-history: saturates
-    assert rec1[:10, IDX["T_ref"]].max() < 0.5 * hi
-    t, s = rec1[:, IDX["t"]], rec1[:, IDX["s"]]
+    assert r0["cmd_torque.tau_g_ref"][:10].max() == pytest.approx(hi)   # zero pre-history: saturates
+    assert r1["cmd_torque.tau_g_ref"][:10].max() < 0.5 * hi
+    t, s = r1.t, r1["torque_law.s"]
     out = np.nonzero(np.abs(s) > FNTSMC_SCHEMA["Phi"].default)[0]
     assert t[out[-1] + 1] <= 5.0

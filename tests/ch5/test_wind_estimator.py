@@ -2,21 +2,24 @@
 import numpy as np
 import pytest
 
-from ch5_loop import IDX, efficiencies, run, turbulent_wind
+from ch5_loop import efficiencies, run, scenario, seeded_wind_file
 from windftc_control.wind_estimator import SCHEMA, WindSpeedEstimator, wse_output
 from windftc_plant.cart import CartTurbine
 
 
 @pytest.fixture(scope="module")
-def est_run():
-    w = turbulent_wind(1000.0, seed=11)
-    return run("fntsmc", w, fault=True, use_estimator=True)
+def est_run(tmp_path_factory):
+    """thesis_ch5 on another seed of its wind model (11), FNTSMC on the EKF's estimate, F2."""
+    wind = seeded_wind_file(tmp_path_factory.mktemp("wind"), seed=11)
+    return run(scenario("fntsmc", wind=wind, fault=True, estimator=True))
 
 
 def test_estimate_error_bound(est_run):
-    rec, turb, _ = est_run
-    t = rec[:, IDX["t"]]
-    err = rec[:, IDX["v_hat"]] - rec[:, IDX["v"]]
+    r = est_run
+    t = r.t
+    err = r["wind_estimate.v_w_hat"] - r["cart_truth.v_w"]
+    # the law ran on the estimate, not on the measured wind
+    assert np.array_equal(r["torque_law.v_w_used"], r["wind_estimate.v_w_hat"])
     assert abs(err[0]) > 0.1                            # starts from v0 = 5 m/s
     m = t >= 20.0
     assert np.sqrt(np.mean(err[m] ** 2)) <= 0.1         # m/s RMS
@@ -27,10 +30,10 @@ def test_estimate_error_bound(est_run):
 
 
 def test_loop_on_estimate_keeps_efficiency(est_run):
-    rec, turb, _ = est_run
-    ea, ee = efficiencies(rec, turb)
+    r = est_run
+    ea, ee = efficiencies(r)
     assert ea >= 99.0 and ee >= 90.0
-    assert np.sqrt(np.mean(rec[rec[:, 0] >= 100.0, IDX["e"]] ** 2)) <= 5e-3
+    assert np.sqrt(np.mean(r["torque_law.e"][r.t >= 100.0] ** 2)) <= 5e-3
 
 
 def test_component():
