@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from sim import run  # noqa: E402
+from sim import run, scenario  # noqa: E402
 from test_current_loop import settling_time, step_response  # noqa: E402
 from test_observers import open_loop  # noqa: E402
 
@@ -33,24 +33,28 @@ def main():
             e = open_loop(cls(p.params, threshold=1e9, rs_scale=0.0), d)[50:]
             print(f"{name} d={d}: max={np.abs(e).max():.2f} rms={rms(e):.3f}")
     print("## closed loop (reduced model, d = 0.5, F3 windows)")
-    for T, wins, kw, tag in ((50.0, SEC64, {}, "sec6.4"), (200.0, SEC65, dict(mean=5.2, lo=3.8, hi=5.8), "sec6.5")):
+    for base, wins, tag in (("thesis_ch6_ase", SEC64, "sec6.4"), ("thesis_ch6_smo", SEC65, "sec6.5")):
         for obs in ("ase", "smo"):
             for ctl in ("ftsmc", "fsmc"):
-                L = run(T, obs, ctl, wins, **kw)[0]
-                m = L["t"] > 0.5
-                ff = L["t"][m]
-                nf = m & (L["f_dr"] == 0) & (L["f_qr"] == 0)
+                L = run(scenario(base, observer=obs, controller=ctl))
+                t = L.t
+                m = t > 0.5
+                nf = m & (L["dfig_fault_state.f_i_dr"] == 0) & (L["dfig_fault_state.f_i_qr"] == 0)
                 delays = []
                 for s, e, c, _k, _v in wins:
-                    fl = L["flag_" + c[2:]]
-                    on = L["t"][(L["t"] >= s) & (fl > 0)]
+                    fl = L["dfig_current_est.fault_" + c[2:]]
+                    on = t[(t >= s) & (fl > 0)]
                     delays.append(float(on[0] - s) if len(on) else float("inf"))
-                print(f"{tag} {obs} {ctl}: Qs_rms={rms(L['q_s'][m]) / 1e3:.3f} kvar, "
-                      f"Qs_max={np.abs(L['q_s'][m]).max() / 1e3:.2f} kvar, "
-                      f"speed_err_rms={rms((L['omega'] - L['omega_ref'])[m]):.4f} rad/s, "
-                      f"est_err_rms(dr,qr)=({rms((L['i_dr_hat'] - L['i_dr'])[m]):.3f}, "
-                      f"{rms((L['i_qr_hat'] - L['i_qr'])[m]):.3f}) A, "
-                      f"fault-free max R={max(L['r_dr'][nf].max(), L['r_qr'][nf].max()):.1f} A, "
+                q = L["dfig_raw.q_s"][m]
+                dw = (L["dfig_raw.omega_r"] - L["dfig_speed_ref.omega_ref"])[m]
+                e_dr = (L["dfig_current_est.i_dr_hat"] - L["dfig_raw.i_dr"])[m]
+                e_qr = (L["dfig_current_est.i_qr_hat"] - L["dfig_raw.i_qr"])[m]
+                r_max = max(L["dfig_current_est.r_dr"][nf].max(), L["dfig_current_est.r_qr"][nf].max())
+                print(f"{tag} {obs} {ctl}: Qs_rms={rms(q) / 1e3:.3f} kvar, "
+                      f"Qs_max={np.abs(q).max() / 1e3:.2f} kvar, "
+                      f"speed_err_rms={rms(dw):.4f} rad/s, "
+                      f"est_err_rms(dr,qr)=({rms(e_dr):.3f}, {rms(e_qr):.3f}) A, "
+                      f"fault-free max R={r_max:.1f} A, "
                       f"isolation delays={[round(1e3 * x, 2) for x in delays]} ms (log every 2 ms)")
 
 
