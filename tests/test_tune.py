@@ -17,10 +17,19 @@ def sc():
 
 def test_objective_penalises_destabilising_gains(sc):
     good, parts = objective(sc, "pi", {"kp": 4.0, "ki": 1.0})
-    assert math.isfinite(good) and parts["itse"] > 0 and parts["V_c"] >= 0
-    bad, _ = objective(sc, "pi", {"kp": -200.0, "ki": -50.0})  # wrong sign: runs away
+    assert math.isfinite(good) and parts["itse"] > 0 and parts["effort"] > 0
+    # J = ITSE + effort + V_c: the Table 4-5 PI keeps the envelope, so no penalty is added
+    assert good == pytest.approx(parts["itse"] + parts["effort"], rel=1e-12)
+    assert good < DIVERGED and not parts.get("diverged", False)
+    assert 0.0 <= parts["rate_limit_s"] <= sc.duration
+    bad, bad_parts = objective(sc, "pi", {"kp": -200.0, "ki": -50.0})  # wrong sign: runs away
     assert bad > good
     assert bad == DIVERGED or bad > 10 * good
+    if bad == DIVERGED:  # the penalty V_c is what the run scores, and it says why
+        assert bad_parts["diverged"] is True
+    else:  # still inside the envelope: it loses on the speed error it makes
+        assert bad == pytest.approx(bad_parts["itse"] + bad_parts["effort"], rel=1e-12)
+        assert bad_parts["itse"] > 10 * parts["itse"]
 
 
 def test_search_ranges():

@@ -3,15 +3,13 @@ report computed from the message-by-message reading path."""
 import json
 
 import numpy as np
-import pytest
 
+from windftc import bag
 from windftc_interfaces import cdr
 from windftc_interfaces.contract import TOPICS
 from windftc_interfaces.diagram import CH4
 
 RECORDED = CH4.recorded_topics()
-
-bag = pytest.importorskip("windftc.bag")
 
 
 def _bag(tmp_path, src, bulk: bool):

@@ -4,10 +4,9 @@ import math
 import numpy as np
 import pytest
 
+from windftc import bag
 from windftc_interfaces import cdr
 from windftc_interfaces.contract import TOPICS
-
-bag = pytest.importorskip("windftc.bag")
 
 
 def test_report_bag_reads_only_the_bag(run_factory, tmp_path):
