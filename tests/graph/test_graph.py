@@ -30,6 +30,9 @@ SCENARIO = HERE.parent / "scenarios" / "graph_60s.yaml"
 WINDFTC = [sys.executable, "-m", "windftc.cli"]
 VECTOR = CH4.vector_topics  # every block output of the declared diagram
 
+sys.path.insert(0, str(HERE.parent / "hil"))
+from rosprobe import wait_run_started  # noqa: E402
+
 
 @pytest.fixture(scope="session")
 def graph_bag(tmp_path_factory) -> Path:
@@ -228,13 +231,7 @@ def test_dead_node_stops_the_run_with_one_line(tmp_path):
                              "--node-param", "pitch_controller:kp:=5.0"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     bag = tmp_path / "dead"
-    log = bag / "logs" / "plant.log"
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:  # wait for the event: the graph is stepping
-        if log.is_file() and "graph ready, starting" in log.read_text():
-            break
-        time.sleep(0.05)
-    else:
+    if not wait_run_started(proc, 120):  # the event: the plant says 'running' on /windftc/run/status
         proc.kill()
         pytest.fail("graph never started")
     # the launcher's own child (other graphs may run on this machine)

@@ -85,3 +85,34 @@ class Diags:
 
     def get(self, node: str, key: str) -> Optional[str]:
         return self.last.get(node, {}).get(key)
+
+
+def wait_run_started(proc: subprocess.Popen, timeout: float = 180.0) -> bool:
+    """Event: the graph of a running ``windftc run`` (``proc``) started stepping.
+
+    A probe on its own rclpy context reads the plant's latched
+    ``/windftc/run/status``: ``running`` once every input is connected (or
+    already ``done N`` for a probe matched late).  False if ``proc`` exited
+    first or nothing came within ``timeout``.
+    """
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import String
+
+    from windftc_interfaces.contract import TOPICS
+    from windftc_interfaces.rosio import qos_profile
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    try:
+        node = rclpy.create_node("windftc_run_status_probe", context=ctx)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        seen: List[str] = []
+        node.create_subscription(String, TOPICS["run_status"].name, lambda m: seen.append(m.data),
+                                 qos_profile(TOPICS["run_status"].qos))
+        return spin_until(ex, lambda: proc.poll() is not None
+                          or any(s == "running" or s.startswith("done") for s in seen),
+                          timeout) and proc.poll() is None
+    finally:
+        rclpy.try_shutdown(context=ctx)

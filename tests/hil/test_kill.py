@@ -5,26 +5,19 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
 
-from rosprobe import GRAPH_60S
+from rosprobe import GRAPH_60S, wait_run_started
 
 pytestmark = pytest.mark.ros
 WINDFTC = [sys.executable, "-m", "windftc.cli"]
 
 
 def _wait_stepping(bag, proc, timeout=180.0):
-    log = bag / "logs" / "plant.log"
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:  # event: the plant logged that it started stepping
-        if log.is_file() and "graph ready, starting" in log.read_text():
-            return
-        if proc.poll() is not None:
-            break
-        time.sleep(0.05)
-    pytest.fail("graph never started")
+    # event: the plant says 'running' on /windftc/run/status
+    if not wait_run_started(proc, timeout):
+        pytest.fail("graph never started")
 
 
 def test_killed_recorder_one_line_no_traceback(tmp_path):
