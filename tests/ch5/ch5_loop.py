@@ -21,6 +21,13 @@ from windftc_plant.wind_ch5 import ch5_profile_text
 #: every port of the diagram (a 1000 s run at 100 Hz is small)
 TOPICS = CH5.vector_topics
 
+#: Rotor start of the turbulent runs: CartTurbine's omega_r0 (1.9 rad/s), 0.045 rad/s below
+#: the tracking equilibrium lambda_opt v(0)/R the diagram starts at by default.  The start
+#: transient raises FNTSMC's adaptive gain G (|S| > Phi), which then tracks tighter for the
+#: whole run (after 100 s: RMS e 0.73e-3 rad/s from 1.9 rad/s, 2.2e-3 from the equilibrium;
+#: both inside the tests' bounds, and tests/ch5/test_ch5_scenario.py covers the default start).
+OMEGA_R0 = 1.9
+
 
 def scenario(law: str = "fntsmc", *, duration: Optional[float] = None, wind: Optional[Mapping] = None,
              fault: bool = True, estimator: bool = False, omega_r0: Optional[float] = None,

@@ -7,14 +7,12 @@ controller's error, ``e_rotor = w_ref - w_r`` the true rotor-speed error.
 import numpy as np
 import pytest
 
-from ch5_loop import efficiencies, run, scenario
+from ch5_loop import OMEGA_R0, efficiencies, run, scenario
 from windftc_control.smc import FNTSMC, FNTSMC_SCHEMA, SMC, SOFTSMC, fntsmc_output, smc_output, \
     softsmc_output
 from windftc_plant.cart import CartTurbine
 
 LAWS = ("smc", "softsmc", "fntsmc")
-
-
 STEP = dict(duration=120.0, wind={"constant": 5.2}, fault=False, omega_r0=1.6)
 
 
@@ -27,7 +25,8 @@ def step_runs():
 @pytest.fixture(scope="module")
 def turbulent_runs():
     """thesis_ch5 (shipped seeded wind, 1000 s) with and without F2, every law."""
-    return {(law, fault): run(scenario(law, fault=fault)) for law in LAWS for fault in (False, True)}
+    return {(law, fault): run(scenario(law, fault=fault, omega_r0=OMEGA_R0))
+            for law in LAWS for fault in (False, True)}
 
 
 @pytest.mark.parametrize("law", LAWS)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from ch5_loop import efficiencies, run, scenario, seeded_wind_file
+from ch5_loop import OMEGA_R0, efficiencies, run, scenario, seeded_wind_file
 from windftc_control.wind_estimator import SCHEMA, WindSpeedEstimator, wse_output
 from windftc_plant.cart import CartTurbine
 
@@ -11,7 +11,7 @@ from windftc_plant.cart import CartTurbine
 def est_run(tmp_path_factory):
     """thesis_ch5 on another seed of its wind model (11), FNTSMC on the EKF's estimate, F2."""
     wind = seeded_wind_file(tmp_path_factory.mktemp("wind"), seed=11)
-    return run(scenario("fntsmc", wind=wind, fault=True, estimator=True))
+    return run(scenario("fntsmc", wind=wind, fault=True, estimator=True, omega_r0=OMEGA_R0))
 
 
 def test_estimate_error_bound(est_run):
