@@ -3,13 +3,23 @@ import numpy as np
 import pytest
 
 from windftc_control.dfig_control import CurrentController, SpeedController, gl_weights
+from windftc_interfaces.contract import TOPICS
 from windftc_plant.dfig import DFIG, O_IDR, O_IQR, O_OMEGA, load_dfig
+
+EST = TOPICS["dfig_current_est"].index()
+REF = TOPICS["dfig_current_ref"].index()
 
 DT = 2e-4
 SETTLE = 0.005   # stated: 2 % settling of a 650 A i_qr step within 5 ms (25 samples)
 
 
 def step_response(kind, model, d, T=0.06, t_step=0.02, size=650.0):
+    """A 650 A i_qr reference step on the current controller alone, fed the true currents.
+
+    Not a configuration of the ch6 diagram (there the reference comes from the speed loop and
+    the currents from the observer), so plant and controller are stepped here.
+    Rows: (t, i_dr - i_dr(0), i_qr - i_qr_ref).
+    """
     p = DFIG(load_dfig(), model=model, d_f=d, d_h=d, omega0=60.0)
     c = CurrentController(p.params, kind=kind)
     vr = np.array([p.v_dr0, p.v_qr0, 0.0, 0.0])
@@ -17,15 +27,17 @@ def step_response(kind, model, d, T=0.06, t_step=0.02, size=650.0):
     idr0 = p.state[0]
     n = int(round(T / DT))
     out = np.zeros((n, 3))
-    est = np.zeros(10)
+    est = np.zeros(len(EST))
     for k in range(n):
         t = k * DT
         raw, = p.step(t, vr, load)
-        est[0], est[1] = raw[O_IDR], raw[O_IQR]
-        ref = np.array([idr0, size if t >= t_step - 1e-12 else 0.0, 0.0, 0.0])
+        est[EST["i_dr"]], est[EST["i_qr"]] = raw[O_IDR], raw[O_IQR]
+        ref = np.zeros(len(REF))
+        ref[REF["i_dr_ref"]] = idr0
+        ref[REF["i_qr_ref"]] = size if t >= t_step - 1e-12 else 0.0
         v, = c.step(t, ref, est, raw)
         vr[:] = v
-        out[k] = (t, raw[O_IDR] - idr0, raw[O_IQR] - ref[1])
+        out[k] = (t, raw[O_IDR] - idr0, raw[O_IQR] - ref[REF["i_qr_ref"]])
         p.update(t, vr, load)
     return out
 
@@ -64,7 +76,7 @@ def test_speed_loop_step():
     for k in range(200):
         sens[O_OMEGA] = om
         out, = s.step(k * 0.01, np.array([61.0 if k >= 10 else 60.0, TL]), sens)
-        om += 0.01 * (out[2] - TL) / J
+        om += 0.01 * (out[REF["t_em_ref"]] - TL) / J
         hist.append((k * 0.01, om))
     h = np.array(hist)
     late = h[h[:, 0] >= 0.1 + 0.5]

@@ -3,7 +3,10 @@ import numpy as np
 import pytest
 
 from windftc_control.current_observer import (E_D, E_Q, AlgebraicEstimator, SlidingModeObserver)
+from windftc_interfaces.contract import TOPICS
 from windftc_plant.dfig import DFIG, O_IDR, O_IQR, load_dfig
+
+EST = TOPICS["dfig_current_est"].index()  # the observer's output, by channel name
 
 DT = 2e-4
 T_CONV = 0.010   # stated: estimate within 5 A of the true current 10 ms after start / a 300 A offset
@@ -11,7 +14,11 @@ TOL = 5.0
 
 
 def open_loop(obs, d, model=0, T=0.08, offset=None, amp=3.0):
-    """Plant driven by a rich rotor voltage (no controller); observer fed with true currents."""
+    """Plant driven by a rich rotor voltage (no controller); observer fed with true currents.
+
+    Open loop with an injected state offset: not a configuration of the ch6 diagram (whose
+    observer always runs inside the current loop), so the two components are stepped here.
+    """
     p = DFIG(load_dfig(), model=model, d_f=d, d_h=d, i_qr0=650.0, omega0=60.0)
     v0 = np.array([p.v_dr0, p.v_qr0])
     load = np.array([0.0])
@@ -25,7 +32,7 @@ def open_loop(obs, d, model=0, T=0.08, offset=None, amp=3.0):
         if k == 0 and offset is not None:
             obs.arrays()[0][E_D] += offset
             obs.arrays()[0][E_Q] -= offset
-        err[k] = (est[2] - raw[O_IDR], est[3] - raw[O_IQR])
+        err[k] = (est[EST["i_dr_hat"]] - raw[O_IDR], est[EST["i_qr_hat"]] - raw[O_IQR])
         vr[0] = v0[0] + amp * np.sin(2 * np.pi * 40 * t)
         vr[1] = v0[1] + 1.3 * amp * np.sin(2 * np.pi * 25 * t + 1.0)
         p.update(t, vr, load)
@@ -78,6 +85,6 @@ def test_stator_side_reconstruction(model, tol):
         raw, = p.step(t, vr, load)
         est, = obs.step(t, raw, vr)
         if t > 0.3:
-            worst = max(worst, abs(est[8] - raw[O_IDR]), abs(est[9] - raw[O_IQR]))
+            worst = max(worst, abs(est[EST["i_dr_rec"]] - raw[O_IDR]), abs(est[EST["i_qr_rec"]] - raw[O_IQR]))
         p.update(t, vr, load)
     assert worst < tol
