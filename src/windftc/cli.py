@@ -75,6 +75,9 @@ def _scenario(args):
             sc = apply_text_overrides(sc, args.set)
         except ValueError as exc:
             raise ConfigError("--set", "override", str(exc)) from None
+    from windftc_interfaces.diagram import check_block_params
+
+    check_block_params(sc, sc.source or "--set")
     return sc
 
 

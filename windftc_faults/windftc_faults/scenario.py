@@ -82,7 +82,7 @@ _TOP_SCHEMA: Dict[str, Field] = {
 }
 #: Keys passed through as mappings (validated by their consumers).
 _PASS_THROUGH = ("wind", "controllers")
-_TOP_KEYS = tuple(_TOP_SCHEMA) + _PASS_THROUGH + ("faults", "plant", "current_faults")
+_TOP_KEYS = tuple(_TOP_SCHEMA) + _PASS_THROUGH + ("faults", "plant", "current_faults", "blocks")
 
 #: F3 rotor-current sensor-fault window of chapter 6 (``current_faults`` entries).
 _CURRENT_FAULT_SCHEMA: Dict[str, Field] = {
@@ -143,6 +143,10 @@ class Scenario:
     plant: Mapping[str, Any] = field(default_factory=dict)
     #: chapter 6: F3 windows ``(start, end, channel, kind, value)`` (SI; see the module docstring)
     current_faults: Tuple[Tuple[float, float, str, str, float], ...] = ()
+    #: per-block parameter values (file units) by block name, ``{pitch_controller: {kp: 5.0}}``:
+    #: passed to the block's factory by name, as a node's start-up ``-p`` values are
+    #: (``--set pitch_controller.kp=5``); checked against the block's schema when built
+    blocks: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
     @property
     def n_steps(self) -> int:
@@ -171,6 +175,7 @@ class Scenario:
         faults: Optional[Sequence[FaultSpec]] = None,
         fault_params: Optional[Mapping[str, Mapping[str, Any]]] = None,
         drop: Iterable[str] = (),
+        blocks: Optional[Mapping[str, Mapping[str, Any]]] = None,
     ) -> "Scenario":
         """A modified copy (the original is unchanged).
 
@@ -188,6 +193,8 @@ class Scenario:
             Fault classes to remove.
         faults : sequence of FaultSpec, optional
             Replace the whole timeline (applied before the other fault edits).
+        blocks : mapping, optional
+            ``{block: {param: value}}`` merged over the scenario's ``blocks``.
 
         Raises
         ------
@@ -239,6 +246,8 @@ class Scenario:
             faults=tuple(clipped),
             current_faults=tuple((s, min(e, dur), c, k, v) for s, e, c, k, v in self.current_faults
                                  if s < dur - TIME_EPS),
+            blocks={b: {**dict(self.blocks.get(b, {})), **dict((blocks or {}).get(b, {}))}
+                    for b in {*self.blocks, *(blocks or {})}},
         )
         problem = _check_timing(out.duration, out.dt)
         if problem:
@@ -281,6 +290,7 @@ class Scenario:
             "turbine": self.turbine, "controllers": copy.deepcopy(dict(self.controllers)),
             "faults": faults, **({"diagram": self.diagram} if self.diagram != "ch4" else {}),
             **({"plant": copy.deepcopy(dict(self.plant))} if self.plant else {}),
+            **({"blocks": copy.deepcopy({b: dict(v) for b, v in self.blocks.items()})} if self.blocks else {}),
             **({"current_faults": [{"channel": c, "kind": k, "value": v, "start": s, "end": e}
                                    for s, e, c, k, v in self.current_faults]}
                if self.current_faults else {}),
@@ -420,12 +430,17 @@ def parse_scenario(data: Any, file: Union[str, Path, None] = None) -> Scenario:
         raise ConfigError(file, "faults", f"expected a list of mappings, got {raw_faults!r}")
     faults = tuple(_parse_fault(e, i, top["duration"], file) for i, e in enumerate(raw_faults))
     plant = _mapping(data, "plant", {}, file)
+    blocks = _mapping(data, "blocks", {}, file)
+    for b, v in blocks.items():
+        if not isinstance(v, Mapping):
+            raise ConfigError(file, f"blocks.{b}", "expected a mapping of parameter names to values")
     current_faults = _parse_current_faults(data.get("current_faults"), top["duration"], file)
     return Scenario(
         name=top["name"], duration=top["duration"], seed=top["seed"], wind=wind, faults=faults,
         description=top["description"], dt=top["dt"], turbine=top["turbine"],
         controllers=controllers, source=str(file) if file is not None else None,
         diagram=top["diagram"], plant=plant, current_faults=current_faults,
+        blocks={str(b): dict(v) for b, v in blocks.items()},
     )
 
 
@@ -492,13 +507,18 @@ def apply_text_overrides(scenario: Scenario, items: Sequence[str]) -> Scenario:
     """
     top: Dict[str, Any] = {}
     fp: Dict[str, Dict[str, Any]] = {}
+    blk: Dict[str, Dict[str, Any]] = {}
     drop: List[str] = []
     for item in items:
         key, sep, val = item.partition("=")
         key = key.strip()
         if not sep:
             raise ValueError(f"override {item!r}: expected key=value")
-        if key.startswith("controllers.") and key.count(".") >= 2:
+        head = key.partition(".")[0]
+        if "." in key and head in _block_names(scenario):
+            # <block>.<param>=<yaml value>: a block parameter by its schema name (file units)
+            blk.setdefault(head, {})[key.partition(".")[2]] = yaml.safe_load(val)
+        elif key.startswith("controllers.") and key.count(".") >= 2:
             # controllers.<section>.<key>=<yaml value>, e.g. controllers.current.kind=fsmc (chapter 6)
             ctl = copy.deepcopy(dict(top.get("controllers", scenario.controllers)))
             node = ctl
@@ -541,4 +561,13 @@ def apply_text_overrides(scenario: Scenario, items: Sequence[str]) -> Scenario:
             drop.extend(v for v in val.split(",") if v)
         else:
             raise ValueError(f"override {item!r}: unknown key {key!r}")
-    return scenario.with_overrides(fault_params=fp or None, drop=drop, **top)
+    return scenario.with_overrides(fault_params=fp or None, drop=drop, blocks=blk or None, **top)
+
+
+def _block_names(scenario: Scenario) -> Tuple[str, ...]:
+    from windftc_interfaces.diagram import diagram
+
+    try:
+        return diagram(scenario.diagram).names
+    except KeyError:
+        return ()

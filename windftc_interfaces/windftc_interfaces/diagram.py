@@ -205,12 +205,47 @@ def diagram(name: str = "ch4") -> Diagram:
         raise KeyError(f"unknown diagram {name!r} (known: {', '.join([*DIAGRAMS, *PROVIDERS])})") from None
 
 
-def build_component(block: Block, scenario, **overrides):
-    """Build a block's component from a scenario (same call in nodes and in-process)."""
+def build_component(block: Block, scenario, **params):
+    """Build a block's component from a scenario (same call in nodes and in-process).
+
+    ``params``: the block's parameters by schema name (file units) and its
+    selections, over the scenario's ``blocks: {<block>: {...}}`` values, over
+    what the scenario's files give.
+    """
     import importlib
 
     mod, _, fn = block.component.partition(":")
-    return getattr(importlib.import_module(mod), fn)(scenario, **overrides)
+    given = {**dict((getattr(scenario, "blocks", None) or {}).get(block.name, {})), **params}
+    return getattr(importlib.import_module(mod), fn)(scenario, **given)
+
+
+def check_block_params(scenario, file="--set") -> None:
+    """Every ``blocks:`` value of ``scenario`` must be taken by its block (else ConfigError).
+
+    Builds each listed block once: an unknown name, an out-of-range value or a
+    value the factory cannot take names the block and key.
+    """
+    from .component import block_values
+    from .config import ConfigError
+
+    dia = diagram(getattr(scenario, "diagram", None) or "ch4")
+    for name, values in (getattr(scenario, "blocks", None) or {}).items():
+        if name not in dia.names:
+            raise ConfigError(file, f"blocks.{name}", f"diagram {dia.name} has no block {name!r} "
+                              f"(its blocks: {', '.join(dia.names)})")
+        try:
+            comp = build_component(dia.block(name), scenario)
+        except (ConfigError, TypeError, ValueError, KeyError) as exc:
+            raise ConfigError(file, f"{name}.{', '.join(values)}", str(exc)) from None
+        have = block_values(comp)
+        for k, v in values.items():
+            if k not in have:
+                raise ConfigError(file, f"{name}.{k}", f"not a parameter of block {name} "
+                                  f"(its parameters: {', '.join(sorted(have))})")
+            if have[k] != v and not (isinstance(v, (int, float)) and not isinstance(v, bool)
+                                     and abs(float(have[k]) - float(v)) <= 1e-12 * max(1.0, abs(float(v)))):
+                raise ConfigError(file, f"{name}.{k}", f"value {v!r} not taken (the block runs with "
+                                  f"{have[k]!r})")
 
 
 __all__: Sequence[str] = ("Block", "Diagram", "CH4", "DIAGRAMS", "diagram", "build_component")
