@@ -14,6 +14,7 @@ written into the repository (build, install and log bases all live in tmp).
 from __future__ import annotations
 
 import ast
+import re
 import importlib.util
 import os
 import subprocess
@@ -205,7 +206,8 @@ def _launch_files():
 
 EXPECTED_LAUNCH = {"windftc_plant/launch/demo.launch.py", "windftc_plant/launch/plant.launch.py",
                    "windftc_faults/launch/injector.launch.py",
-                   "windftc_control/launch/control.launch.py"}
+                   "windftc_control/launch/control.launch.py",
+                   *(f"windftc_control/launch/{d}.launch.py" for d in ("ch4", "ch4_ftc", "ch5", "ch6"))}
 
 
 def test_expected_launch_files_exist():
@@ -252,6 +254,11 @@ def _nodes(path: Path):
 @pytest.mark.parametrize("path", _launch_files(), ids=_rel)
 def test_launch_file_names_our_console_scripts(path):
     tree, _ = _launch_calls(path, "Node")
+    if "diagram_launch(" in path.read_text():
+        # derived from a diagram: its nodes are checked against the diagram in test_launch_files.py
+        assert re.search(r"^generate_launch_description = diagram_launch\(\"\w+\"\)$",
+                         path.read_text(), re.M), _rel(path)
+        return
     top = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
     assert "generate_launch_description" in top
     nodes = _nodes(path)

@@ -268,7 +268,7 @@ CH5 = Diagram("ch5", (
     Block("torque_loss", "windftc_faults", "torque_loss", "windftc_faults.torque_loss_node",
           "windftc_faults.torque_loss_block:torque_loss_component",
           inputs=("cmd_torque",), outputs=("cmd_torque_applied", "fault_state")),
-))
+), default_scenario="thesis_ch5")
 DIAGRAMS["ch5"] = CH5
 
 # ---- chapter 6 (issue 9) ----

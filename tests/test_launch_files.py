@@ -1,0 +1,63 @@
+"""Every diagram has a launch file whose nodes are exactly its blocks.
+
+``launch``/``launch_ros`` are not on PyPI, so they are stood in for by
+recording fakes (the same call signatures a stock ROS 2 install provides);
+the colcon-layout test checks the files' static form on top of this.
+"""
+from __future__ import annotations
+
+import importlib.util
+import sys
+import types
+from pathlib import Path
+
+import pytest
+
+from windftc_interfaces.diagram import DIAGRAMS, PROVIDERS, diagram
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+class _Rec:
+    def __init__(self, *args, **kw):
+        self.args, self.kw = args, kw
+
+
+@pytest.fixture
+def fake_launch(monkeypatch):
+    mods = {}
+    for name, attrs in {"launch": ["LaunchDescription"], "launch.actions": ["DeclareLaunchArgument"],
+                        "launch.substitutions": ["LaunchConfiguration"],
+                        "launch_ros": [], "launch_ros.actions": ["Node"],
+                        "launch_ros.parameter_descriptions": ["ParameterValue"]}.items():
+        m = types.ModuleType(name)
+        for a in attrs:
+            setattr(m, a, type(a, (_Rec,), {}))
+        mods[name] = m
+        monkeypatch.setitem(sys.modules, name, m)
+    return mods
+
+
+def _load(path):
+    spec = importlib.util.spec_from_file_location(path.stem.replace(".", "_"), path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.generate_launch_description()
+
+
+@pytest.mark.parametrize("name", sorted({*DIAGRAMS, *PROVIDERS}))
+def test_launch_file_per_diagram_starts_every_block(fake_launch, name):
+    desc = _load(REPO / "windftc_control" / "launch" / f"{name}.launch.py")
+    (items,) = desc.args
+    nodes = [i for i in items if type(i).__name__ == "Node"]
+    args = {i.args[0]: i.kw["default_value"] for i in items if type(i).__name__ == "DeclareLaunchArgument"}
+    dia = diagram(name)
+    assert [(n.kw["package"], n.kw["executable"], n.kw["name"]) for n in nodes] == \
+        [(b.package, b.executable, b.name) for b in dia.start_order()]
+    assert args["scenario"] == dia.default_scenario
+    plant = [n for n, b in zip(nodes, dia.start_order()) if b.update_inputs]
+    assert len(plant) == 1 and "duration" in plant[0].kw["parameters"][0]
+    # the default scenario really is of this diagram (a bare launch runs its own chapter)
+    from windftc_faults.scenario import load_scenario
+
+    assert diagram(load_scenario(dia.default_scenario).diagram).names == dia.names
