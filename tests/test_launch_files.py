@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from windftc_interfaces.diagram import DIAGRAMS, PROVIDERS, diagram
+from windftc_interfaces.diagram import diagram, diagrams
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -45,7 +45,7 @@ def _load(path):
     return mod.generate_launch_description()
 
 
-@pytest.mark.parametrize("name", sorted({*DIAGRAMS, *PROVIDERS}))
+@pytest.mark.parametrize("name", sorted(diagrams()))
 def test_launch_file_per_diagram_starts_every_block(fake_launch, name):
     desc = _load(REPO / "windftc_control" / "launch" / f"{name}.launch.py")
     (items,) = desc.args

@@ -23,7 +23,14 @@ setup(
     description="Fractional calculus, controllers, observers, tuning and their nodes.",
     license="Apache-2.0",
     entry_points={
+        "windftc.diagrams": [
+            "ch4 = windftc_control.diagrams:CH4",
+            "ch4_ftc = windftc_control.ftc:CH4_FTC",
+            "ch5 = windftc_control.diagrams:CH5",
+            "ch6 = windftc_control.diagrams:CH6",
+        ],
         "console_scripts": [
+            "dfig_aero = windftc_control.dfig_aero_node:main",
             "pitch_controller = windftc_control.pitch_node:main",
             "torque_controller = windftc_control.torque_node:main",
             "sensor_observer = windftc_control.observer_node:main",

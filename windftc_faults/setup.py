@@ -25,6 +25,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
+            "dfig_fault_injector = windftc_faults.current_fault_node:main",
             "fault_injector = windftc_faults.injector_node:main",
             "torque_loss = windftc_faults.torque_loss_node:main",
         ],

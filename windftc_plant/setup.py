@@ -26,8 +26,6 @@ setup(
     entry_points={
         "console_scripts": [
             "plant_node = windftc_plant.plant_node:main",
-            "dfig_aero = windftc_plant.dfig_aero_node:main",
-            "dfig_fault_injector = windftc_plant.current_fault_node:main",
         ],
     },
 )

@@ -47,14 +47,14 @@ def _diagram_and_parameters() -> list:
     from windftc_control.schemas import (EM_FOPID_PARAMS, FOPID_PARAMS, OBSERVER_PARAMS,
                                          PI_PARAMS, PITCH_ENVELOPE, TORQUE_PARAMS)
     from windftc_faults.injector import SCHEMA as INJECTOR_PARAMS
-    from windftc_interfaces.diagram import DIAGRAMS, PROVIDERS, diagram
+    from windftc_interfaces.diagram import diagram, diagrams
     from windftc_plant.kernel import PLANT_SCHEMA
 
     out = []
-    names = list(dict.fromkeys([*DIAGRAMS, *PROVIDERS]))  # every diagram, imported or not
+    names = list(diagrams())  # every registered diagram
     for d in (diagram(n) for n in names):
         out += ["", f"## Diagram `{d.name}`", "",
-                "Generated from `windftc_interfaces/windftc_interfaces/diagram.py`: the in-process"
+                "Generated from `windftc_control/windftc_control/diagrams.py`: the in-process"
                 " fused loop, the launcher, `demo.launch.py` and this table all come from it."
                 " Rows are in evaluation order; the plant's update inputs close the loop.", "",
                 d.markdown()]

@@ -10,7 +10,7 @@ from test_current_loop import settling_time, step_response  # noqa: E402
 from test_observers import open_loop  # noqa: E402
 
 from windftc_control.current_observer import AlgebraicEstimator, SlidingModeObserver  # noqa: E402
-from windftc_plant.current_faults import SEC64, SEC65  # noqa: E402
+from windftc_faults.current_faults import SEC64, SEC65  # noqa: E402
 from windftc_plant.dfig import DFIG, load_dfig  # noqa: E402
 
 

@@ -10,7 +10,7 @@ from windftc_interfaces.config import ConfigError
 from windftc_interfaces.contract import TOPICS
 from windftc_interfaces.diagram import CH6, diagram
 from windftc_interfaces.paths import config_path
-from windftc_plant.current_faults import SEC64, SEC65
+from windftc_faults.current_faults import SEC64, SEC65
 from windftc_plant.dfig_plant import WIND_FILES, read_wind, wind_file_text
 
 

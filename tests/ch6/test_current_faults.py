@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from windftc_plant.current_faults import (BIAS, GAIN, LOSS, SEC64, SEC65, STUCK,
+from windftc_faults.current_faults import (BIAS, GAIN, LOSS, SEC64, SEC65, STUCK,
                                            CurrentFaultInjector, apply_current_faults, window_table)
 
 sys.path.insert(0, str(Path(__file__).parent))

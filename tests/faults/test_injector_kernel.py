@@ -7,14 +7,13 @@ import pytest
 import yaml
 
 from windftc_faults import injector as injmod
+from windftc_control.factory import injector_component, turbine_nominals
 from windftc_faults.injector import (
     COLUMNS,
     N_COLS,
     SCHEMA,
     FaultInjector,
-    injector_component,
     injector_output,
-    turbine_nominals,
 )
 from windftc_faults.models import OMEGA_N0, TIME_EPS, ZETA0, FaultSpec, pitch_dynamics
 from windftc_faults.scenario import load_scenario

@@ -20,11 +20,13 @@ and the in-process runner share this rule, which keeps the two runs identical.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Mapping, Optional, Tuple
+from typing import Any, Dict, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
 from windftc_interfaces.config import ConfigError, Field, validate
+
+from windftc_faults.injector import SCHEMA as INJECTOR_SCHEMA
 
 from .observer import PassThroughObserverComponent, SensorObserverComponent, load_observer_file
 from .pitch import PitchComponent, envelope_file_values, file_preset, load_pitch_file
@@ -147,6 +149,38 @@ def observer_component(scenario, values: Optional[Mapping[str, Any]] = None, **p
                      {**dict(values or {}), **params})
 
 
+def injector_component(scenario, base_dir=None, **params: Any):
+    """The diagram's ``fault_injector`` block: the scenario's fault windows on the turbine's
+    nominal pitch actuator (:func:`turbine_nominals`); ``params`` override it."""
+    from windftc_faults.injector import injector_component as build
+
+    return build(scenario, **{**turbine_nominals(scenario, base_dir), **params})
+
+
+def turbine_nominals(scenario, base_dir: Optional[Union[str, Path]] = None) -> Dict[str, float]:
+    """``{'omega_n0', 'zeta0'}`` of the scenario's turbine file (``pitch.omega_n``, ``pitch.zeta``).
+
+    The file is resolved as the plant resolves it
+    (:func:`windftc_plant.factory.resolve_turbine_file`, relative to the
+    scenario file's directory first), so plant and injector read the same file.
+    """
+    from windftc_plant.factory import resolve_turbine_file
+    from windftc_plant.params import TurbineParams
+
+    if base_dir is None and getattr(scenario, "source", None):
+        base_dir = Path(scenario.source).parent
+    path = resolve_turbine_file(scenario.turbine, Path(base_dir) if base_dir else None)
+    tp = TurbineParams.load(path)
+    out = {}
+    for name, key, value in (("omega_n0", "pitch.omega_n", tp.omega_n), ("zeta0", "pitch.zeta", tp.zeta)):
+        problem = INJECTOR_SCHEMA[name].check(value)
+        if problem:
+            raise ConfigError(path, key, problem)
+        out[name] = float(value)
+    return out
+
+
+
 # ------------------------------------------------------------ tuple adapters
 class TupleStep:
     """A component behind the tuple API ``reset()`` / ``step(values) -> tuple``.
@@ -186,4 +220,5 @@ def build_observer(cfg: Mapping[str, Any], base: Optional[Path] = None, file=Non
 
 
 __all__ = ["SCHEMA", "controllers_config", "pitch_component", "torque_component", "observer_component",
+           "injector_component", "turbine_nominals",
            "TupleStep", "build_pitch", "build_torque", "build_observer"]

@@ -8,8 +8,7 @@ and the diagnoser drives its models with the commands it publishes
 parameters ``accommodate_pitch`` (F5/F6) and ``accommodate_converter`` (F8);
 :func:`ftc_diagnoser_component` turns both on unless told otherwise.
 
-Registered in :data:`windftc_interfaces.diagram.DIAGRAMS` as ``ch4_ftc``
-when this module is imported (:func:`register`); the in-process runner and
+Registered as ``ch4_ftc`` by entry point (``windftc.diagrams``); the in-process runner and
 the comparison of passive / active / no accommodation
 (:mod:`windftc.fdi_report`) use it directly.
 """
@@ -17,7 +16,9 @@ from __future__ import annotations
 
 from typing import Any, Mapping, Optional
 
-from windftc_interfaces.diagram import CH4, DIAGRAMS, Block, Diagram
+from windftc_interfaces.diagram import Block, Diagram
+
+from .diagrams import CH4
 
 from .diagnoser import diagnoser_component
 
@@ -58,12 +59,4 @@ def _ch4_ftc() -> Diagram:
 CH4_FTC = _ch4_ftc()
 
 
-def register() -> Diagram:
-    """Make ``diagram: ch4_ftc`` resolvable (idempotent)."""
-    DIAGRAMS.setdefault("ch4_ftc", CH4_FTC)
-    return CH4_FTC
-
-
-register()
-
-__all__ = ["CH4_FTC", "ftc_plant_component", "ftc_diagnoser_component", "register"]
+__all__ = ["CH4_FTC", "ftc_plant_component", "ftc_diagnoser_component"]

@@ -617,53 +617,27 @@ class FaultInjector(Component):
 
 
 # ---------------------------------------------------------------- factory
-def turbine_nominals(scenario, base_dir: Optional[Union[str, Path]] = None) -> Dict[str, float]:
-    """``{'omega_n0', 'zeta0'}`` of the scenario's turbine file (``pitch.omega_n``, ``pitch.zeta``).
+def injector_component(scenario, *, spare: int = DEFAULT_SPARE, **overrides: Any) -> FaultInjector:
+    """The fault injector of a scenario's fault windows.
 
-    The file is resolved as the plant resolves it
-    (:func:`windftc_plant.factory.resolve_turbine_file`, relative to the
-    scenario file's directory first), so plant and injector read the same file.
-    """
-    from windftc_plant.factory import resolve_turbine_file
-    from windftc_plant.params import TurbineParams
-
-    if base_dir is None and getattr(scenario, "source", None):
-        base_dir = Path(scenario.source).parent
-    path = resolve_turbine_file(scenario.turbine, Path(base_dir) if base_dir else None)
-    tp = TurbineParams.load(path)
-    out = {}
-    for name, key, value in (("omega_n0", "pitch.omega_n", tp.omega_n), ("zeta0", "pitch.zeta", tp.zeta)):
-        problem = SCHEMA[name].check(value)
-        if problem:
-            raise ConfigError(path, key, problem)
-        out[name] = float(value)
-    return out
-
-
-def injector_component(scenario, *, spare: int = DEFAULT_SPARE,
-                       base_dir: Optional[Union[str, Path]] = None, **overrides: Any) -> FaultInjector:
-    """The fault injector of a scenario (the diagram's ``fault_injector`` block).
+    The diagram's ``fault_injector`` block is
+    :func:`windftc_control.factory.injector_component`, which passes the
+    nominal pitch actuator of the scenario's turbine file (the plant's fact).
 
     Parameters
     ----------
     scenario : Scenario
-        Its ``faults`` are the scheduled windows; its ``turbine`` file gives
-        the nominal pitch actuator (:func:`turbine_nominals`).
+        Its ``faults`` are the scheduled windows.
     spare : int
         Spare table rows for live windows.
-    base_dir : path, optional
-        Directory relative turbine names resolve against (default: the
-        scenario file's directory).
     **overrides
-        :data:`SCHEMA` parameters (``omega_n0``, ``zeta0``) replacing the
-        turbine file's values; unknown names or out-of-range values raise
+        :data:`SCHEMA` parameters (``omega_n0``, ``zeta0``; default: the
+        schema's, Table 4-FF2); unknown names or out-of-range values raise
         :class:`~windftc_interfaces.config.ConfigError`.
     """
-    values = SCHEMA.resolve(turbine_nominals(scenario, base_dir), overrides,
-                            file=getattr(scenario, "source", None), prefix="fault_injector")
+    values = SCHEMA.resolve(overrides, file=getattr(scenario, "source", None), prefix="fault_injector")
     si = SCHEMA.to_si(values)
     return FaultInjector(scenario.faults, omega_n0=si["omega_n0"], zeta0=si["zeta0"], spare=spare)
 
 
-__all__ = ["FaultInjector", "SCHEMA", "COLUMNS", "injector_output", "injector_component",
-           "turbine_nominals"]
+__all__ = ["FaultInjector", "SCHEMA", "COLUMNS", "injector_output", "injector_component"]

@@ -159,50 +159,42 @@ class Diagram:
         return "\n".join(rows)
 
 
-#: The chapter-4 graph: plant -> injector -> observer -> pitch/torque -> plant.
-CH4 = Diagram("ch4", (
-    Block("plant", "windftc_plant", "plant_node", "windftc_plant.plant_node",
-          "windftc_plant.factory:plant_component",
-          inputs=(), outputs=("sensors_raw", "truth"),
-          update_inputs=("cmd_pitch", "cmd_torque", "plant_params")),
-    Block("fault_injector", "windftc_faults", "fault_injector", "windftc_faults.injector_node",
-          "windftc_faults.injector:injector_component",
-          inputs=("sensors_raw",), outputs=("sensors", "plant_params", "fault_state")),
-    Block("sensor_observer", "windftc_control", "sensor_observer", "windftc_control.observer_node",
-          "windftc_control.factory:observer_component",
-          inputs=("sensors",), outputs=("estimates", "fdi_flags")),
-    Block("pitch_controller", "windftc_control", "pitch_controller", "windftc_control.pitch_node",
-          "windftc_control.factory:pitch_component",
-          inputs=("estimates",), outputs=("cmd_pitch",)),
-    Block("torque_controller", "windftc_control", "torque_controller", "windftc_control.torque_node",
-          "windftc_control.factory:torque_component",
-          inputs=("estimates",), outputs=("cmd_torque",)),
-    Block("fault_diagnoser", "windftc_control", "fault_diagnoser", "windftc_control.diagnoser_node",
-          "windftc_control.diagnoser:diagnoser_component",
-          inputs=("sensors", "estimates", "cmd_pitch", "cmd_torque"),
-          outputs=("fdi_actuator", "fdi_ident", "cmd_pitch_ftc", "cmd_torque_ftc")),
-))
-
-#: Diagrams by name (a scenario's ``diagram:`` key selects one).  Each further
-#: diagram is declared below its own marker comment and registered with one line.
-DIAGRAMS: Dict[str, Diagram] = {"ch4": CH4}
+#: Group of the entry points that declare diagrams (``name = module:DIAGRAM``): each
+#: diagram is declared by the package whose blocks it wires (``windftc_control.diagrams``),
+#: never named here.
+GROUP = "windftc.diagrams"
+_REGISTRY: Dict[str, Diagram] = {}
 
 
-#: Diagrams declared in a package that depends on this one (so they cannot be
-#: imported here): name -> module that registers it in :data:`DIAGRAMS` on import.
-PROVIDERS: Dict[str, str] = {"ch4_ftc": "windftc_control.ftc"}
+def diagrams() -> Dict[str, Diagram]:
+    """Every registered diagram by name (loaded once from the ``windftc.diagrams`` entry points)."""
+    if not _REGISTRY:
+        from importlib.metadata import entry_points
+
+        for ep in entry_points(group=GROUP):
+            d = ep.load()
+            if not isinstance(d, Diagram):
+                raise TypeError(f"entry point {ep.name} = {ep.value} is not a Diagram")
+            _REGISTRY[d.name] = d
+    return _REGISTRY
 
 
 def diagram(name: str = "ch4") -> Diagram:
-    if name not in DIAGRAMS and name in PROVIDERS:
-        import importlib
-
-        mod = importlib.import_module(PROVIDERS[name])
-        getattr(mod, "register", lambda: None)()
+    """The registered diagram ``name`` (a scenario's ``diagram:`` key)."""
     try:
-        return DIAGRAMS[name]
+        return diagrams()[name]
     except KeyError:
-        raise KeyError(f"unknown diagram {name!r} (known: {', '.join([*DIAGRAMS, *PROVIDERS])})") from None
+        raise KeyError(f"unknown diagram {name!r} (registered: {', '.join(diagrams()) or 'none'}; "
+                       "is windftc_control installed?)") from None
+
+
+def __getattr__(name: str):
+    # ``DIAGRAMS`` and ``CH4``/``CH5``/``CH6`` resolve through the registry (PEP 562)
+    if name == "DIAGRAMS":
+        return diagrams()
+    if name in ("CH4", "CH5", "CH6"):
+        return diagram(name.lower())
+    raise AttributeError(name)
 
 
 def build_component(block: Block, scenario, **params):
@@ -248,54 +240,5 @@ def check_block_params(scenario, file="--set") -> None:
                                   f"{have[k]!r})")
 
 
-__all__: Sequence[str] = ("Block", "Diagram", "CH4", "DIAGRAMS", "diagram", "build_component")
-
-
-# ---- chapter 5 (issue 8) ----
-#: The chapter-5 graph: CART plant -> wind estimator -> region-II torque law ->
-#: F2 torque loss -> plant (docs/ch5.md).
-CH5 = Diagram("ch5", (
-    Block("plant", "windftc_plant", "plant_node", "windftc_plant.plant_node",
-          "windftc_plant.cart_plant:cart_plant_component",
-          inputs=(), outputs=("cart_sensors", "cart_truth"),
-          update_inputs=("cmd_torque_applied",)),
-    Block("wind_estimator", "windftc_control", "wind_estimator", "windftc_control.wind_estimator_node",
-          "windftc_control.region2:wind_estimator_component",
-          inputs=("cart_sensors",), outputs=("wind_estimate",)),
-    Block("torque_controller", "windftc_control", "region2_torque_controller",
-          "windftc_control.region2_node", "windftc_control.region2:region2_component",
-          inputs=("cart_sensors", "wind_estimate"), outputs=("cmd_torque", "torque_law")),
-    Block("torque_loss", "windftc_faults", "torque_loss", "windftc_faults.torque_loss_node",
-          "windftc_faults.torque_loss_block:torque_loss_component",
-          inputs=("cmd_torque",), outputs=("cmd_torque_applied", "fault_state")),
-), default_scenario="thesis_ch5")
-DIAGRAMS["ch5"] = CH5
-
-# ---- chapter 6 (issue 9) ----
-#: The chapter-6 graph (docs/ch6.md): DFIG -> aero/MPPT, F3 -> current observer ->
-#: speed (100 Hz, held) -> current controller (5 kHz) -> DFIG.  The whole diagram
-#: runs at the current-loop rate (dt = 2e-4 s); the speed controller updates on
-#: every 50th sample and holds its output in between, inside its kernel.
-CH6 = Diagram("ch6", (
-    Block("plant", "windftc_plant", "plant_node", "windftc_plant.plant_node",
-          "windftc_plant.dfig_plant:plant_component",
-          inputs=(), outputs=("dfig_raw",),
-          update_inputs=("dfig_rotor_voltage", "dfig_load")),
-    Block("dfig_aero", "windftc_plant", "dfig_aero", "windftc_plant.dfig_aero_node",
-          "windftc_plant.dfig_plant:aero_component",
-          inputs=("dfig_raw",), outputs=("dfig_load", "dfig_speed_ref")),
-    Block("dfig_fault_injector", "windftc_plant", "dfig_fault_injector",
-          "windftc_plant.current_fault_node", "windftc_plant.dfig_plant:current_fault_component",
-          inputs=("dfig_raw",), outputs=("dfig_sensors", "dfig_fault_state")),
-    Block("dfig_current_observer", "windftc_control", "dfig_current_observer",
-          "windftc_control.current_observer_node", "windftc_control.dfig_blocks:observer_component",
-          inputs=("dfig_sensors",), outputs=("dfig_current_est",)),
-    Block("dfig_speed_controller", "windftc_control", "dfig_speed_controller",
-          "windftc_control.speed_controller_node", "windftc_control.dfig_blocks:speed_component",
-          inputs=("dfig_speed_ref", "dfig_sensors"), outputs=("dfig_current_ref",)),
-    Block("dfig_current_controller", "windftc_control", "dfig_current_controller",
-          "windftc_control.current_controller_node", "windftc_control.dfig_blocks:current_component",
-          inputs=("dfig_current_ref", "dfig_current_est", "dfig_sensors"),
-          outputs=("dfig_rotor_voltage",)),
-), default_scenario="thesis_ch6_ase")
-DIAGRAMS["ch6"] = CH6
+__all__: Sequence[str] = ("Block", "Diagram", "diagrams", "diagram", "build_component",
+                          "check_block_params", "GROUP")

@@ -1,4 +1,4 @@
-"""Chapter 6 in the diagram: the DFIG plant block, the aero/MPPT block, seeded wind files.
+"""Chapter 6 in the diagram: the DFIG plant block and seeded wind files.
 
 Blocks of the ``ch6`` diagram (:data:`windftc_interfaces.diagram.CH6`) built
 here by their factories ``module:function(scenario, **overrides)``:
@@ -11,7 +11,7 @@ here by their factories ``module:function(scenario, **overrides)``:
   ``[t_{k-1}, t_k]`` (what a converter measures), so the observers get "the
   rotor voltage of the last interval" without an algebraic loop.
   Update inputs ``dfig_rotor_voltage, dfig_load``.
-* :func:`aero_component` -> :class:`MpptAero` (block ``dfig_aero``): the
+* the ``dfig_aero`` block (:mod:`windftc_control.mppt`, controller logic): the
   MPPT speed reference ``lambda_opt v N_GB / R`` of the scenario's wind file,
   low-passed (``tau_ref`` = 1 s, updated at 100 Hz) and the load torque of an
   ideal rotor operating at ``Cp_max`` at that reference,
@@ -40,6 +40,10 @@ from windftc_interfaces.paths import config_path
 from windftc_interfaces.schema import Param, ParamSchema
 
 from . import dfig as D
+
+#: Cp of the ideal rotor at lambda_opt (not in Table 6-1; assumed): the load model's
+#: peak, shared by the plant's initial operating point and the MPPT block.
+CP_MAX = 0.48
 
 # ================================================================ wind files
 #: (file name, duration [s], mean, low, high [m/s], seed) of the shipped chapter-6 profiles
@@ -242,7 +246,7 @@ def plant_component(scenario, **overrides) -> DFIGPlant:
     wind sample with the optimum load torque (as the aero block starts).
     """
     o = dict(overrides)
-    cp_max = float(o.pop("cp_max", AERO_SCHEMA["cp_max"].default))
+    cp_max = float(o.pop("cp_max", CP_MAX))
     vals, nominal = _turbine_values(scenario, o)
     wind, _ = scenario_wind(scenario)
     pp = D.SCHEMA.pack(D.SCHEMA.to_si(nominal))
@@ -251,78 +255,6 @@ def plant_component(scenario, **overrides) -> DFIGPlant:
     k = D.constants(pp)
     iqr0 = -k["omega_s"] * k["Ls"] * (-kopt * om0 ** 2) / (k["N_P"] * k["Lm"] * k["Vs"])
     return DFIGPlant(vals, omega0=om0, i_qr0=iqr0)
-
-
-# ================================================================ the aero / MPPT block
-AERO_SCHEMA = ParamSchema([
-    Param("cp_max", 0.48, "1", "Cp of the ideal rotor at lambda_opt (not in Table 6-1; assumed)",
-          low=0.01, high=0.593, live=False, read_only_reason="sets the initial operating point"),
-    Param("tau_ref", 1.0, "s", "low-pass time constant of the MPPT speed reference", low=1e-3),
-], name="dfig_aero")
-(A_CP, A_TAU) = range(2)
-# consts: lam_k, k_opt, dt (current loop), n_speed (samples per wind/speed-loop step)
-C_LAM, C_KOPT, C_DT, C_NS = range(4)
-
-
-@njit(cache=True)
-def aero_output(t, state, params, consts, wind, raw, load, sref):
-    """MPPT reference (low-passed at every ``n_speed``-th sample) and the optimum load torque."""
-    k = int(state[0])
-    ns = int(consts[C_NS])
-    i = k // ns
-    if i > wind.shape[0] - 1:
-        i = wind.shape[0] - 1
-    if k % ns == 0:
-        a_f = consts[C_DT] * ns / params[A_TAU]
-        state[1] += a_f * (consts[C_LAM] * wind[i] - state[1])
-    load[0] = -consts[C_KOPT] * state[1] * state[1]
-    sref[0] = state[1]
-    sref[1] = load[0]
-    state[0] = k + 1.0
-
-
-class MpptAero(Component):
-    """Block ``dfig_aero``: ``arrays() = (state=[k, Omega_ref], params, consts, wind)``."""
-
-    NAME = "dfig_aero"
-    INPUTS = ("dfig_raw",)
-    OUTPUTS = ("dfig_load", "dfig_speed_ref")
-    SCHEMA = AERO_SCHEMA
-    output_kernel = staticmethod(aero_output)
-
-    def __init__(self, nominal: np.ndarray, wind: np.ndarray, wind_dt: float, dt: float, **overrides):
-        vals = AERO_SCHEMA.resolve(overrides, prefix=self.NAME)
-        self._params = AERO_SCHEMA.pack(AERO_SCHEMA.to_si(vals))
-        lam_k, kopt = mppt_constants(nominal, float(vals["cp_max"]))
-        ns = int(round(wind_dt / dt))
-        if ns < 1 or abs(ns * dt - wind_dt) > 1e-9:
-            raise ValueError(f"wind step {wind_dt:g} s is not a multiple of dt = {dt:g} s")
-        self._consts = np.array([lam_k, kopt, dt, float(ns)])
-        self._wind = np.ascontiguousarray(wind, dtype=np.float64)
-        self._state = np.zeros(2)
-        self.reset()
-
-    def arrays(self):
-        return (self._state, self._params, self._consts, self._wind)
-
-    def reset(self) -> None:
-        self._state[0] = 0.0
-        self._state[1] = self._consts[C_LAM] * self._wind[0]
-
-
-def aero_component(scenario, **overrides) -> MpptAero:
-    """The :class:`MpptAero` of a chapter-6 scenario (``overrides``: ``cp_max``, ``tau_ref``)."""
-    wind, wdt = scenario_wind(scenario)
-    return MpptAero(nominal_params(scenario), wind, wdt, float(scenario.dt), **overrides)
-
-
-# ================================================================ the F3 block
-def current_fault_component(scenario, windows=None):
-    """The F3 :class:`~windftc_plant.current_faults.CurrentFaultInjector` of a scenario's
-    ``current_faults`` windows (``windows``: replace them, ``(start, end, channel, kind, value)``)."""
-    from .current_faults import CurrentFaultInjector
-
-    return CurrentFaultInjector(tuple(scenario.current_faults if windows is None else windows))
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

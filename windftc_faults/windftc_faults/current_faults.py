@@ -30,9 +30,10 @@ from numba import njit
 
 from windftc_interfaces.component import Component
 from windftc_interfaces.schema import ParamSchema
-from windftc_plant.dfig import CHANNELS as PLANT_CHANNELS
 from windftc_interfaces.contract import layout
-from windftc_plant.dfig import O_IDR, O_IQR, lumped_uncertainty
+
+#: the two rotor-current channels of ``dfig_raw`` it corrupts (positions from the contract)
+O_IDR, O_IQR = layout("dfig_raw").index("i_dr"), layout("dfig_raw").index("i_qr")
 
 BIAS, GAIN, STUCK, LOSS = 0, 1, 2, 3
 KIND_CODES = {"bias": BIAS, "gain": GAIN, "stuck": STUCK, "loss": LOSS}
@@ -41,7 +42,7 @@ C_START, C_END, C_CHAN, C_KIND, C_VAL = range(5)
 N_COLS = 5
 
 CHANNELS: Dict[str, Tuple[str, ...]] = {
-    **PLANT_CHANNELS,
+    "dfig_raw": layout("dfig_raw"),
     "dfig_sensors": layout("dfig_sensors"),
     "dfig_fault_state": layout("dfig_fault_state"),
 }
@@ -151,6 +152,12 @@ class CurrentFaultInjector(Component):
         return a[0], a[1]
 
 
-__all__ = ["CurrentFaultInjector", "SEC64", "SEC65", "THESIS_UNCERTAINTY", "window_table",
-           "apply_current_faults", "current_fault_output", "lumped_uncertainty", "KIND_CODES",
+def current_fault_component(scenario, windows=None) -> CurrentFaultInjector:
+    """The ``dfig_fault_injector`` block: the scenario's ``current_faults`` windows (``windows``:
+    replace them, ``(start, end, channel, kind, value)``)."""
+    return CurrentFaultInjector(tuple(scenario.current_faults if windows is None else windows))
+
+
+__all__ = ["current_fault_component", "CurrentFaultInjector", "SEC64", "SEC65", "THESIS_UNCERTAINTY", "window_table",
+           "apply_current_faults", "current_fault_output", "KIND_CODES",
            "BIAS", "GAIN", "STUCK", "LOSS", "CHANNELS"]
