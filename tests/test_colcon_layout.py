@@ -195,9 +195,11 @@ def test_exec_depends_exist(pkg):
         elif dep in python_modules:
             assert importlib.util.find_spec(python_modules[dep]) is not None, dep
         else:
-            # A ROS package: the Kilted wheels in the venv provide its Python module.
+            # A ROS package: the Kilted wheels in the venv provide its Python module,
+            # except launch/launch_ros, which only a stock ROS 2 install has (not on PyPI).
             assert dep in ROS_IMPORTS, f"{pkg}: unknown exec_depend {dep!r}"
-            assert importlib.util.find_spec(dep) is not None, f"{pkg}: {dep} not installed"
+            if dep not in ("launch", "launch_ros"):
+                assert importlib.util.find_spec(dep) is not None, f"{pkg}: {dep} not installed"
 
 
 def _launch_files():
