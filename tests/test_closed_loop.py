@@ -17,7 +17,7 @@ from scipy.optimize import brentq
 
 from windftc.sim import simulate
 from windftc_control.torque import load_torque_params
-from windftc_faults.scenario import load_scenario, parse_scenario
+from windftc_interfaces.scenario import load_scenario, parse_scenario
 from windftc_interfaces.contract import DEG
 from windftc_plant.aero import Aerodynamics
 from windftc_plant.params import TurbineParams

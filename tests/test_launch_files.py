@@ -58,6 +58,6 @@ def test_launch_file_per_diagram_starts_every_block(fake_launch, name):
     plant = [n for n, b in zip(nodes, dia.start_order()) if b.update_inputs]
     assert len(plant) == 1 and "duration" in plant[0].kw["parameters"][0]
     # the default scenario really is of this diagram (a bare launch runs its own chapter)
-    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.scenario import load_scenario
 
     assert diagram(load_scenario(dia.default_scenario).diagram).names == dia.names

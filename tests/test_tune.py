@@ -7,7 +7,7 @@ import pytest
 from windftc.tune import DIVERGED, KEYS, bounds_for, objective, tune, write_params
 from windftc_control.factory import build_pitch
 from windftc_control.pitch import load_pitch_params
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 
 
 @pytest.fixture(scope="module")

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 
 from .sim import build_components, sample_times, scenario_diagram, simulate
 
@@ -50,7 +50,7 @@ def _with_pitch(sc, algorithm: str):
 def jit_times(scenario: str) -> tuple:
     """(cold s, warm s) to build and run one 1 s fused loop in a fresh interpreter."""
     code = ("import time; t=time.perf_counter();"
-            "from windftc_faults.scenario import load_scenario;"
+            "from windftc_interfaces.scenario import load_scenario;"
             "from windftc.sim import simulate;"
             f"simulate(load_scenario({scenario!r}).with_overrides(duration=1.0), keep=());"
             "print(time.perf_counter()-t)")

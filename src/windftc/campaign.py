@@ -31,7 +31,7 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 
 import numpy as np
 
-from windftc_faults.scenario import Scenario
+from windftc_interfaces.scenario import Scenario
 
 from .bag import Run, Signal
 from .fused import FusedLoop
@@ -181,7 +181,7 @@ def wind_for_seed(wind: Mapping[str, Any], seed: int) -> Dict[str, Any]:
 
 
 def _case_scenario(base: Scenario, case: Case) -> Scenario:
-    from windftc_faults.scenario import apply_text_overrides
+    from windftc_interfaces.scenario import apply_text_overrides
 
     sc = base.with_overrides(seed=case.seed, wind=wind_for_seed(base.wind, case.seed))
     if case.severity is not None:
@@ -328,7 +328,7 @@ def parse_severities(items: Sequence[str]) -> List[Optional[Tuple[str, float]]]:
 
 
 def main(args) -> int:
-    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.scenario import load_scenario
 
     base = load_scenario(args.scenario)
     if args.duration:

@@ -48,7 +48,7 @@ class Progress:
 
 
 def _scenario(args):
-    from windftc_faults.scenario import apply_text_overrides, load_scenario
+    from windftc_interfaces.scenario import apply_text_overrides, load_scenario
 
     sc = load_scenario(args.scenario)
     over = dict(name=None)
@@ -200,7 +200,7 @@ def cmd_replay(args) -> int:
 
 
 def cmd_scenarios(args) -> int:
-    from windftc_faults.scenario import load_scenario, scenario_names
+    from windftc_interfaces.scenario import load_scenario, scenario_names
 
     for name in scenario_names():
         sc = load_scenario(name)

@@ -26,7 +26,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from windftc_faults.scenario import Scenario, load_scenario
+from windftc_interfaces.scenario import Scenario, load_scenario
 from windftc_interfaces.contract import TOPICS
 
 from .metrics import REQUIREMENT_TS, requirement_s

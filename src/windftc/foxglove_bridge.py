@@ -92,7 +92,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     import rclpy
 
-    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.scenario import load_scenario
     from windftc_interfaces.diagram import diagram
 
     topics = diagram(load_scenario(args.scenario).diagram).recorded_topics()

@@ -25,7 +25,7 @@ from typing import Callable, Dict, List, Optional, Tuple
 
 import yaml
 
-from windftc_faults.scenario import Scenario
+from windftc_interfaces.scenario import Scenario
 from windftc_interfaces.diagram import CH4
 
 from . import __version__

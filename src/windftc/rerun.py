@@ -21,7 +21,7 @@ import yaml
 
 def rerun(bag: Path, out: Path, pitch: str, gains: Optional[dict] = None) -> dict:
     from windftc_control.factory import pitch_component
-    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.scenario import load_scenario
     from windftc_interfaces.contract import TOPICS
 
     from .bag import BagWriter, read_run

@@ -26,7 +26,7 @@ from typing import Callable, Dict, Mapping, Optional, Sequence
 
 import numpy as np
 
-from windftc_faults.scenario import Scenario
+from windftc_interfaces.scenario import Scenario
 from windftc_interfaces import cdr
 from windftc_interfaces.component import Component
 from windftc_interfaces.contract import TOPICS

@@ -36,7 +36,7 @@ from typing import Dict, List, Sequence, Tuple
 import numpy as np
 import yaml
 
-from windftc_faults.scenario import Scenario, load_scenario, parse_scenario
+from windftc_interfaces.scenario import Scenario, load_scenario, parse_scenario
 
 KEYS = {"pi": ("kp", "ki"), "fopid": ("kp", "ki", "delta", "kd", "mu"),
         "em_fopid": ("kp", "ki", "delta", "kd", "mu", "gamma")}

@@ -14,7 +14,7 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
-from windftc_faults.scenario import load_scenario  # noqa: E402
+from windftc_interfaces.scenario import load_scenario  # noqa: E402
 from windftc_interfaces.contract import TOPICS, layout  # noqa: E402
 from windftc_interfaces.diagram import CH4, build_component  # noqa: E402
 from windftc_interfaces.rosio import qos_profile  # noqa: E402

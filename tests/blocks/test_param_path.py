@@ -17,7 +17,7 @@ pytestmark = pytest.mark.ros
 import rclpy  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 
-from windftc_faults.scenario import load_scenario  # noqa: E402
+from windftc_interfaces.scenario import load_scenario  # noqa: E402
 from windftc_interfaces.blocknode import BlockNode  # noqa: E402
 from windftc_interfaces.config import ConfigError  # noqa: E402
 from windftc_interfaces.diagram import build_component, diagram  # noqa: E402

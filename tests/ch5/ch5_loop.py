@@ -14,7 +14,7 @@ from typing import Mapping, Optional
 import numpy as np
 
 from windftc.sim import simulate
-from windftc_faults.scenario import Scenario, apply_text_overrides, load_scenario
+from windftc_interfaces.scenario import Scenario, apply_text_overrides, load_scenario
 from windftc_interfaces.diagram import CH5
 from windftc_plant.wind_ch5 import ch5_profile_text
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from windftc.sim import build_components, simulate
 from windftc_control.region2 import benchmark_region2_component
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.diagram import CH4
 from windftc_plant.aero import Aerodynamics
 from windftc_plant.factory import resolve_turbine_file

@@ -19,7 +19,7 @@ from windftc.bag import Run
 from windftc.fused import FusedLoop, step_by_step
 from windftc.studies.ch5.metrics import compute_metrics_ch5, params_snapshot
 from windftc.sim import build_components, sample_times, simulate
-from windftc_faults.scenario import load_scenario, parse_scenario
+from windftc_interfaces.scenario import load_scenario, parse_scenario
 from windftc_interfaces.diagram import CH5, diagram
 from windftc_plant.wind import shipped_wind_dir
 from windftc_plant.wind_ch5 import CH5_PROFILE_NAME, ch5_profile_text

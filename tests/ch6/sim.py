@@ -21,7 +21,7 @@ import numpy as np
 
 from windftc.fused import FusedLoop
 from windftc.sim import CHUNK, build_components, sample_times
-from windftc_faults.scenario import Scenario, apply_text_overrides, load_scenario, parse_scenario
+from windftc_interfaces.scenario import Scenario, apply_text_overrides, load_scenario, parse_scenario
 from windftc_interfaces.contract import TOPICS
 from windftc_interfaces.diagram import CH6
 

@@ -15,7 +15,7 @@ import pytest
 
 from windftc.bag import read_run
 from windftc.sim import simulate
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.diagram import CH6
 
 pytestmark = pytest.mark.ros

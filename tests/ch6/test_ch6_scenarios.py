@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from windftc.sim import build_components, simulate
-from windftc_faults.scenario import load_scenario, parse_scenario
+from windftc_interfaces.scenario import load_scenario, parse_scenario
 from windftc_interfaces.config import ConfigError
 from windftc_interfaces.contract import TOPICS
 from windftc_interfaces.diagram import CH6, diagram

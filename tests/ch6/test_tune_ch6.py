@@ -115,7 +115,7 @@ def test_shipped_scenarios_carry_the_recorded_tuned_gains():
     """Both ch6 scenarios use the recorded DWPFA gains; kind=fsmc selects the FSMC's own tuned set."""
     from windftc_control.dfig_blocks import current_component, speed_component
     from windftc_control.dfig_control import FSMC_PRESET
-    from windftc_faults.scenario import apply_text_overrides, load_scenario
+    from windftc_interfaces.scenario import apply_text_overrides, load_scenario
 
     cfg = ROOT / "windftc_control" / "config"
     tuned = {k: load_tuned(cfg / f) for k, f in TUNED.items()}
@@ -136,7 +136,7 @@ def test_scenario_names_its_tuning_files_and_a_missing_one_is_a_clear_error():
     import pytest as _pytest
 
     from windftc_control.dfig_blocks import current_component, speed_component
-    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.scenario import load_scenario
     from windftc_interfaces.config import ConfigError
 
     sc = load_scenario("thesis_ch6_ase")

@@ -16,7 +16,7 @@ from windftc_control.pitch import P_KP, PILaw, PitchComponent, PitchController, 
     load_pitch_params
 from windftc_control.schemas import LAW_GAINS, LAW_PARAMS, OBSERVER_PARAMS, TORQUE_PARAMS
 from windftc_control.torque import TorqueController
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.config import ConfigError
 from windftc_interfaces.contract import DEG
 from windftc_interfaces.diagram import CH4, build_component

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from windftc_faults.scenario import apply_text_overrides, load_scenario, parse_scenario
+from windftc_interfaces.scenario import apply_text_overrides, load_scenario, parse_scenario
 from windftc_interfaces.component import block_values
 from windftc_interfaces.config import ConfigError
 from windftc_interfaces.diagram import build_component, check_block_params, diagram

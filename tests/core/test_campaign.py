@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from windftc.campaign import Case, ClosedLoop, Pool, campaign, mean_ci95, parse_severities, wind_for_seed
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "graph_60s.yaml"
 

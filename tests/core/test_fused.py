@@ -4,7 +4,7 @@ import pytest
 
 from windftc.fused import FusedLoop, generate_source, step_by_step
 from windftc.sim import build_components, sample_times, simulate
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.diagram import CH4
 
 TOPICS = CH4.vector_topics

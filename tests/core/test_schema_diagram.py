@@ -92,7 +92,7 @@ def test_graph_launcher_is_derived_from_the_diagram():
 def test_params_snapshot_records_the_effective_node_parameters():
     """`--node-param pitch_controller:kp:=5.0` must show up in params.yaml (review bug)."""
     from windftc.study import params_snapshot as _params
-    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.scenario import load_scenario
 
     sc = load_scenario("thesis_ch4")
     plain = _params(sc)["effective"]

@@ -5,7 +5,7 @@ import pytest
 
 from windftc_faults.injector import FaultInjector
 from windftc_faults.models import OMEGA_N0, ZETA0, FaultSpec, pitch_dynamics
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.contract import (
     FAULT_IDS,
     FAULT_STATE_CHANNELS,

@@ -16,7 +16,7 @@ from windftc_faults.injector import (
     injector_output,
 )
 from windftc_faults.models import OMEGA_N0, TIME_EPS, ZETA0, FaultSpec, pitch_dynamics
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.component import Component, port
 from windftc_interfaces.config import ConfigError
 from windftc_interfaces.contract import FAULT_IDS, SENSOR_CHANNELS, layout

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from windftc_faults.scenario import (
+from windftc_interfaces.scenario import (
     Scenario,
     apply_text_overrides,
     load_scenario,

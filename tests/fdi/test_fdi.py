@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from windftc_faults.models import FaultSpec
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.contract import layout
 
 from windftc.fdi_report import (_scenario, detectability_bounds, fdi_table, pitch_detectability, run_mode,

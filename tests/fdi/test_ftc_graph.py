@@ -10,7 +10,7 @@ import pytest
 
 from windftc.bag import read_run
 from windftc.sim import simulate
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 
 pytestmark = pytest.mark.ros
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "graph_60s.yaml"

@@ -20,7 +20,7 @@ import yaml
 
 from windftc.bag import read_run, topics_of
 from windftc.sim import simulate
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.contract import TOPICS, TYPE_HASHES
 from windftc_interfaces.diagram import CH4
 

@@ -248,7 +248,7 @@ def test_burst_of_estimates_integrates_by_stamp_time(ros):
     per second: the controller steps once per dt of stamp time (it drove the pitch to 90 deg
     within 8 s before)."""
     from windftc_control.factory import pitch_component
-    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.scenario import load_scenario
 
     node, ex = ros
     proc = start("windftc_control.pitch_node", SC)

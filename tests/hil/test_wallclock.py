@@ -40,7 +40,7 @@ def test_wallclock_run_latency_bench_and_report(tmp_path, capsys):
     latency bench reads p50/p99/max and missed periods from it; the report works."""
     from windftc.bag import read_run
     from windftc.bench import wallclock_latency_bench
-    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.scenario import load_scenario
 
     t0 = time.monotonic()
     res = wallclock_latency_bench(load_scenario(GRAPH_60S), 8.0, tmp_path)
@@ -192,7 +192,7 @@ def test_drill_lossy_relay_lockstep(tmp_path):
     from windftc.bag import read_run
     from windftc.study import params_snapshot as _params
     from windftc.graph import run_graph
-    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.scenario import load_scenario
 
     sc = load_scenario(GRAPH_60S).with_overrides(duration=5.0)
     clean = run_graph(sc, tmp_path / "clean", _params(sc), timeout=300)
@@ -269,7 +269,7 @@ def test_drill_lossy_relay_wallclock_metrics_within_5_percent(tmp_path):
     from windftc.bag import read_run
     from windftc.study import params_snapshot as _params
     from windftc.graph import run_graph
-    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.scenario import load_scenario
 
     sc = load_scenario(GRAPH_60S).with_overrides(duration=15.0)
     plant = {"timeout_periods": 10}

@@ -5,7 +5,7 @@ import random
 import numpy as np
 import pytest
 
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.component import Component, as_array
 from windftc_plant import kernel as K
 from windftc_plant.aero import Aerodynamics, cp_blade, rotor_torque, torque_constant

@@ -10,7 +10,7 @@ from windftc.bag import Run
 from windftc.metrics import compute_metrics, fault_windows
 from windftc.sim import simulate
 from windftc.zoom import PAD, detection_instant, plot_fault_zooms
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "graph_60s.yaml"
 

@@ -67,7 +67,7 @@ class BlockNode(WindftcNode):
 
     def __init__(self, block_name: str, diagram_name: str = "ch4", **kwargs):
         super().__init__(block_name, **kwargs)
-        from windftc_faults.scenario import load_scenario
+        from windftc_interfaces.scenario import load_scenario
 
         from .config import ConfigError
         from .diagram import build_component, diagram

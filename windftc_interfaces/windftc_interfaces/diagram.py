@@ -43,7 +43,7 @@ class Block:
         Python module with the node's ``main()``.
     component : str
         ``module:function`` building the block's component from a
-        :class:`~windftc_faults.scenario.Scenario` (used by the node and the
+        :class:`~windftc_interfaces.scenario.Scenario` (used by the node and the
         in-process loop alike).
     inputs, outputs : tuple of contract keys
         Ports of the output stage.

@@ -42,7 +42,7 @@ def build_plant(turbine: str, wind: Mapping[str, Any], seed: int, dt: float,
 
 
 def plant_component(scenario, **overrides) -> TurbineComponent:
-    """The reset :class:`TurbineComponent` of a :class:`~windftc_faults.scenario.Scenario`.
+    """The reset :class:`TurbineComponent` of a :class:`~windftc_interfaces.scenario.Scenario`.
 
     Its tables cover the scenario's samples ``t_0 .. t_{n_steps}``.  ``overrides``:
     ``seed``, ``dt``, ``substeps``, ``n_samples``, ``t0``, ``turbine``, ``wind``

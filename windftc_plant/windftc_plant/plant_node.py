@@ -45,7 +45,7 @@ import numpy as np
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.component import as_array
 from windftc_interfaces.contract import TOPICS
 from windftc_interfaces.diagram import build_component, diagram

@@ -9,7 +9,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 
 
 def _with_torque(sc, law: str):

@@ -51,7 +51,7 @@ class Objective:
     def __init__(self, scenario: str = "thesis_ch5", law: str = "fntsmc", wind: str = "measured",
                  workers: int = 2, settle: float = 50.0, w_chatter: float = 0.1,
                  duration: Optional[float] = None):
-        from windftc_faults.scenario import load_scenario
+        from windftc_interfaces.scenario import load_scenario
 
         from windftc.campaign import ClosedLoop
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from windftc_faults.scenario import load_scenario
+from windftc_interfaces.scenario import load_scenario
 
 from windftc.bench import row, stepping_time
 from windftc.sim import simulate

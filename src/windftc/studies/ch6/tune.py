@@ -159,7 +159,7 @@ class Objective:
     def __init__(self, scenario: str = "thesis_ch6_ase", loop: str = "current", kind: str = "ftsmc",
                  workers: int = 1, duration: Optional[float] = None,
                  fixed: Optional[Mapping[str, Mapping[str, Any]]] = None):
-        from windftc_faults.scenario import load_scenario
+        from windftc_interfaces.scenario import load_scenario
 
         from windftc.campaign import ClosedLoop
         from .metrics import params_snapshot
@@ -298,7 +298,7 @@ def full_metrics(scenario: str, over: Optional[Mapping[str, Mapping[str, Any]]] 
     ``hand``: start from the hand gains (:func:`hand_scenario`), else from the
     gains the scenario file ships.
     """
-    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.scenario import load_scenario
 
     from windftc.bag import Run
     from windftc.campaign import ClosedLoop
@@ -338,7 +338,7 @@ def compare(results: Sequence[Mapping[str, Any]],
                      **{k: m.get(k) for k in COMPARE}})
 
     for scn in scenarios:
-        from windftc_faults.scenario import load_scenario
+        from windftc_interfaces.scenario import load_scenario
 
         own = str((load_scenario(scn).controllers.get("observer") or {}).get("kind", "ase"))
         other = "smo" if own == "ase" else "ase"
