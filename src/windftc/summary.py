@@ -7,7 +7,6 @@ be moved or zipped as a whole.
 from __future__ import annotations
 
 import html
-import json
 import math
 import os
 from pathlib import Path

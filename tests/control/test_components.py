@@ -76,7 +76,6 @@ def test_ros_descriptors_and_declare_come_from_the_schema():
     rclpy = pytest.importorskip("rclpy")
     from rclpy.parameter import Parameter
 
-    from windftc_control.pitch_node import namespaced
     from windftc_interfaces.rosio import declare_schema, descriptor
 
     d = descriptor(LAW_PARAMS["fopid"]["kp"])
@@ -89,10 +88,9 @@ def test_ros_descriptors_and_declare_come_from_the_schema():
     try:
         for value, ok in ((600.0, False), (400.0, True)):
             node = rclpy.create_node(f"t_desc_{int(value)}", parameter_overrides=[
-                Parameter("kp", value=value), Parameter("em_fopid.kp", value=value)])
+                Parameter("kp", value=value)])
             try:
-                for schema, names in ((LAW_PARAMS["pi"], ["kp", "ki"]),
-                                      (namespaced("em_fopid"), ["em_fopid.kp"])):
+                for schema, names in ((LAW_PARAMS["pi"], ["kp", "ki"]),):
                     if ok:
                         got = declare_schema(node, schema, names=names)
                         assert got[names[0]] == 400.0

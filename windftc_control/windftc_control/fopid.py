@@ -54,8 +54,8 @@ from windftc_interfaces.config import Field, validate
 
 from .fractional import METHODS, OP_NONE, T_KIND, gl_weights, make_operator, none_tables, op_commit, \
     op_free, op_gain0
-from .pitch import (P_BETA_FINE, P_BETA_MAX, P_DELTA, P_DT, P_GAMMA, P_KD, P_KI, P_KP, P_MU,
-                    P_OMEGA_NOM, P_TU_EM, P_TU_FOPID, ST_LAW, _start, pitch_envelope)
+from .pitch_stage import (P_BETA_FINE, P_BETA_MAX, P_DELTA, P_DT, P_GAMMA, P_KD, P_KI, P_KP, P_MU,
+                          P_OMEGA_NOM, P_TU_EM, P_TU_FOPID, ST_LAW, pitch_envelope, start_stage)
 from .schemas import EM_FOPID_PARAMS, FOPID_PARAMS, law_fields
 from .schemas import METHODS as _SCHEMA_METHODS
 
@@ -174,7 +174,7 @@ def law_time(dt, time_unit, gamma):
 @njit(cache=True)
 def fopid_output(t, state, params, itab, ist, dtab, dst, est, out):
     """``pitch_controller`` with the positional FOPID law: estimates -> cmd_pitch."""
-    _start(state, params, est, False)
+    start_stage(state, params, est, False)
     ki, kd = fo_gains(params[P_KI], params[P_KD], params[P_DELTA], params[P_MU], params[P_TU_FOPID])
     u = fo_step(est[4] - params[P_OMEGA_NOM], POSITIONAL, state[ST_LAW:ST_LAW + 2], params[P_KP], ki, kd,
                 1.0, params[P_BETA_FINE], params[P_BETA_MAX], itab, ist, dtab, dst)
@@ -187,7 +187,7 @@ def fopid_output(t, state, params, itab, ist, dtab, dst, est, out):
 @njit(cache=True)
 def em_fopid_output(t, state, params, itab, ist, dtab, dst, mw, mh, est, out):
     """``pitch_controller`` with the EM-FOPID law (eq. ``GrindEQ__4-25_``): estimates -> cmd_pitch."""
-    _start(state, params, est, False)
+    start_stage(state, params, est, False)
     tu = params[P_TU_EM]
     ki, kd = fo_gains(params[P_KI], params[P_KD], params[P_DELTA], params[P_MU], tu)
     g = law_time(params[P_DT], tu, params[P_GAMMA])

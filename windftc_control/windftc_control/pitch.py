@@ -76,26 +76,10 @@ class PitchLawUnavailable(ImportError):
 
 
 # --------------------------------------------------------------------------- kernels
-#: state vector of :class:`PitchComponent`
-ST_STARTED, ST_HAS_PREV, ST_PREV, ST_LAW, ST_SAT = range(5)
-N_STATE = 5
-#: packed parameter vector: envelope, then the law (declared order of the schemas)
-P_DT, P_OMEGA_NOM, P_BETA_MIN, P_BETA_MAX, P_BETA_FINE, P_RATE = range(6)
-P_KP, P_KI = 6, 7
-P_T_TRACK = 8  # pi
-P_DELTA, P_KD, P_MU = 8, 9, 10  # fopid, em_fopid
-P_GAMMA = 11  # em_fopid
-
-
-def _pidx(law: str, name: str) -> int:
-    return (PITCH_ENVELOPE + LAW_PARAMS[law]).index(name)
-
-
-assert (_pidx("pi", "kp"), _pidx("pi", "ki"), _pidx("pi", "t_track")) == (P_KP, P_KI, P_T_TRACK)
-assert [_pidx(law, n) for law in ("fopid", "em_fopid") for n in ("kp", "ki", "delta", "kd", "mu")] == \
-    [P_KP, P_KI, P_DELTA, P_KD, P_MU] * 2 and _pidx("em_fopid", "gamma") == P_GAMMA
-P_TU_FOPID = _pidx("fopid", "time_unit")
-P_TU_EM = _pidx("em_fopid", "time_unit")
+from .pitch_stage import (N_STATE, P_BETA_FINE, P_BETA_MAX, P_BETA_MIN, P_DELTA, P_DT,  # noqa: E402,F401
+                          P_GAMMA, P_KD, P_KI, P_KP, P_MU, P_OMEGA_NOM, P_RATE, P_T_TRACK, P_TU_EM,
+                          P_TU_FOPID, ST_HAS_PREV, ST_LAW, ST_PREV, ST_SAT, ST_STARTED,
+                          pitch_envelope, pitch_seed, start_stage)
 
 
 @njit(cache=True)
@@ -110,45 +94,9 @@ def pi_law_step(e, st, i, kp, ki, dt, u_min, u_max, t_track):
 
 
 @njit(cache=True)
-def pitch_seed(state, params, beta0, is_pi):
-    """Bumpless start at pitch ``beta0``: rate limiter (and PI integrator) there."""
-    b = min(max(beta0, params[P_BETA_MIN]), params[P_BETA_MAX])
-    if is_pi:
-        state[ST_LAW] = min(max(b, params[P_BETA_FINE]), params[P_BETA_MAX])
-    state[ST_PREV] = b
-    state[ST_HAS_PREV] = 1.0
-    state[ST_STARTED] = 1.0
-
-
-@njit(cache=True)
-def pitch_envelope(u, state, params):
-    """Angle limits, then the rate limit against the last published reference (Remark 4-2)."""
-    if u > params[P_BETA_MAX]:
-        u = params[P_BETA_MAX]
-    elif u < params[P_BETA_MIN]:
-        u = params[P_BETA_MIN]
-    if state[ST_HAS_PREV] != 0.0:
-        d = params[P_RATE] * params[P_DT]
-        prev = state[ST_PREV]
-        if u > prev + d:
-            u = prev + d
-        elif u < prev - d:
-            u = prev - d
-    state[ST_PREV] = u
-    state[ST_HAS_PREV] = 1.0
-    return u
-
-
-@njit(cache=True)
-def _start(state, params, est, is_pi):
-    if state[ST_STARTED] == 0.0:  # first sample: integrator at the measured mean pitch
-        pitch_seed(state, params, (est[0] + est[1] + est[2]) / 3.0, is_pi)
-
-
-@njit(cache=True)
 def pi_output(t, state, params, est, out):
     """``pitch_controller`` with the PI law: estimates -> cmd_pitch."""
-    _start(state, params, est, True)
+    start_stage(state, params, est, True)
     e = est[4] - params[P_OMEGA_NOM]  # e = omega_g - omega_nom (stable sign)
     u = pi_law_step(e, state, ST_LAW, params[P_KP], params[P_KI], params[P_DT],
                     params[P_BETA_FINE], params[P_BETA_MAX], params[P_T_TRACK])

@@ -9,8 +9,8 @@ from windftc.study import Study
 from windftc.summary import fmt
 
 from .bench import ch5_bench
-from .metrics import (COMPARE_KEYS, REPORT_TOPICS_CH5, compare_ch5, compute_metrics_ch5, params_snapshot,
-                      report_ch5)
+from .metrics import COMPARE_KEYS, REPORT_TOPICS_CH5, compute_metrics_ch5, params_snapshot
+from .report import compare_ch5, report_ch5
 
 def headline(m) -> str:
     """The line ``windftc report`` prints."""

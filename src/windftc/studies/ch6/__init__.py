@@ -9,8 +9,8 @@ from windftc.study import Study
 from windftc.summary import fmt
 
 from .bench import ch6_bench
-from .metrics import (COMPARE_KEYS, REPORT_TOPICS_CH6, compare_ch6, compute_metrics_ch6, params_snapshot,
-                      report_ch6)
+from .metrics import COMPARE_KEYS, REPORT_TOPICS_CH6, compute_metrics_ch6, params_snapshot
+from .report import compare_ch6, report_ch6
 
 def headline(m) -> str:
     """The line ``windftc report`` prints."""

@@ -7,7 +7,7 @@ from pathlib import Path
 from windftc_interfaces.scenario import load_scenario
 
 from windftc.bench import row, stepping_time
-from windftc.sim import simulate
+from windftc.sim import scenario_diagram, simulate
 
 
 def ch6_bench(out: Path, graph: bool = True, graph_seconds: float = 1.0) -> dict:

@@ -19,7 +19,7 @@ Metrics skip the first ``settle`` seconds (0.5 s: start-up of the observers).
 """
 from __future__ import annotations
 
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -74,16 +74,16 @@ def _machine(run) -> Dict[str, float]:
     return D.constants(D.SCHEMA.pack(D.SCHEMA.to_si(vals)))
 
 
-def _label(run) -> str:
+def _episodes(mask: np.ndarray) -> int:
+    m = np.asarray(mask, dtype=bool)
+    return int(np.count_nonzero(m[1:] & ~m[:-1]) + (1 if m.size and m[0] else 0))
+
+
+def run_label(run) -> str:
     ctl = (run.meta or {}).get("controllers") or (run.scenario or {}).get("controllers") or {}
     cur = str(((ctl.get("current") or {}).get("kind")) or "ftsmc").upper()
     obs = str(((ctl.get("observer") or {}).get("kind")) or "ase").upper()
     return f"{cur}+{obs}"
-
-
-def _episodes(mask: np.ndarray) -> int:
-    m = np.asarray(mask, dtype=bool)
-    return int(np.count_nonzero(m[1:] & ~m[:-1]) + (1 if m.size and m[0] else 0))
 
 
 def compute_metrics_ch6(run, settle: float = SETTLE) -> Dict[str, Any]:
@@ -106,7 +106,7 @@ def compute_metrics_ch6(run, settle: float = SETTLE) -> Dict[str, Any]:
     for s0, s1, *_ in wins:
         in_any |= (t >= s0) & (t < s1)
     m: Dict[str, Any] = {"settle_s": settle, "samples": int(n), "dt": float(t[1] - t[0]) if n > 1 else None,
-                         "label": _label(run)}
+                         "label": run_label(run)}
     m["speed_err_rms"], m["speed_err_max"] = _rms(e_w[keep]), _max(e_w[keep])
     for name, e in (("ps", e_p), ("qs", e_q)):
         m[f"{name}_rms"], m[f"{name}_max"] = _rms(e[keep]), _max(e[keep])
@@ -158,99 +158,30 @@ def compute_metrics_ch6(run, settle: float = SETTLE) -> Dict[str, Any]:
 
 
 def metric_rows(m: Mapping[str, Any]) -> List[Tuple[str, Any, str]]:
-    rows = [("rotor (generator) speed error RMS / max", f"{_f(m['speed_err_rms'])} / {_f(m['speed_err_max'])}", "rad/s")]
+    rows = [("rotor (generator) speed error RMS / max", f"{fmt4(m['speed_err_rms'])} / {fmt4(m['speed_err_max'])}", "rad/s")]
     for name, unit in (("ps", "W"), ("qs", "var")):
         lab = {"ps": "P_s - P_s,ref", "qs": "Q_s - Q_s,ref (= Q_s)"}[name]
-        rows.append((f"{lab} RMS / max, overall", f"{_f(m[f'{name}_rms'])} / {_f(m[f'{name}_max'])}", unit))
+        rows.append((f"{lab} RMS / max, overall", f"{fmt4(m[f'{name}_rms'])} / {fmt4(m[f'{name}_max'])}", unit))
         rows.append((f"{lab} RMS / max, inside F3 windows",
-                     f"{_f(m[f'{name}_rms_faults'])} / {_f(m[f'{name}_max_faults'])}", unit))
+                     f"{fmt4(m[f'{name}_rms_faults'])} / {fmt4(m[f'{name}_max_faults'])}", unit))
     for ax in ("d", "q"):
         rows.append((f"i_{ax}r estimate error RMS / max (observer)",
-                     f"{_f(m[f'est_err_rms_{ax}r'])} / {_f(m[f'est_err_max_{ax}r'])}", "A"))
+                     f"{fmt4(m[f'est_err_rms_{ax}r'])} / {fmt4(m[f'est_err_max_{ax}r'])}", "A"))
         rows.append((f"i_{ax}r used by the controller: error RMS / max",
-                     f"{_f(m[f'used_err_rms_{ax}r'])} / {_f(m[f'used_err_max_{ax}r'])}", "A"))
-    rows += [("detection delay, max over windows", _f(m["detection_delay_ms_max"]), "ms"),
+                     f"{fmt4(m[f'used_err_rms_{ax}r'])} / {fmt4(m[f'used_err_max_{ax}r'])}", "A"))
+    rows += [("detection delay, max over windows", fmt4(m["detection_delay_ms_max"]), "ms"),
              ("missed windows", m["missed_windows"], ""),
              ("false alarms (episodes / samples)", f"{m['false_alarm_episodes']} / {m['false_alarm_samples']}", ""),
-             ("max residual, fault-free samples", _f(m["residual_max_healthy"]), "A")]
+             ("max residual, fault-free samples", fmt4(m["residual_max_healthy"]), "A")]
     for s in ("s_1", "s_2", "s_3"):
-        rows.append((f"sliding surface {s} RMS / max", f"{_f(m[f'{s}_rms'])} / {_f(m[f'{s}_max'])}",
+        rows.append((f"sliding surface {s} RMS / max", f"{fmt4(m[f'{s}_rms'])} / {fmt4(m[f'{s}_max'])}",
                      "rad/s" if s == "s_3" else "A"))
     return rows
 
 
-def _f(x, spec=".4g") -> str:
+def fmt4(x, spec=".4g") -> str:
     return "—" if x is None else format(x, spec)
-
-
-def report_ch6(run, outdir, plots: bool = True, **_metric_kw) -> Dict[str, Any]:
-    """Metrics, plots and summary of one ch6 run (``windftc report`` on a ch6 bag)."""
-    import json
-    from pathlib import Path
-
-    from .plots import make_plots_ch6
-    from windftc.summary import controllers_text, render
-
-    out = Path(outdir)
-    out.mkdir(parents=True, exist_ok=True)
-    m = compute_metrics_ch6(run)
-    pngs = make_plots_ch6(run, out) if plots else []
-    sc = run.scenario or {}
-    intro = [("run", run.run_id),
-             ("scenario", f"{sc.get('name', '?')} (diagram ch6, duration {sc.get('duration')} s, "
-                          f"dt {sc.get('dt')} s)"),
-             ("controllers", controllers_text(run)),
-             ("mode", (run.meta or {}).get("mode", "not recorded"))]
-    notes = ["All statistics at the full 5 kHz current-loop rate, skipping the first "
-             f"{m['settle_s']:g} s. P_s,ref = -L_m V_s i_qr,ref / L_s (eq. 6-13), Q_s,ref = 0 (eq. 6-18); "
-             "motor convention (P_s < 0 generating). A flag still raised within "
-             f"{RELEASE_GRACE * 1e3:g} ms after a window's end is its release, not a false alarm."]
-    wrows = [(w["channel"], w["kind"], w["value"], w["start"], w["end"], _f(w["delay_ms"]),
-              _f(w["coverage"], ".3f"), _f(w["release_ms"]), w["wrong_axis_samples"]) for w in m["windows"]]
-    tables = [("F3 windows and detection", ("channel", "kind", "value", "start (s)", "end (s)", "delay (ms)",
-                                            "flagged fraction", "release (ms)", "wrong-axis samples"), wrows),
-              ("Chapter-6 metrics", ("metric", "value", "unit"), metric_rows(m))]
-    md, page = render(f"windftc run report: {run.run_id}", intro, tables, pngs, out, notes)
-    md_path, html_path = out / "summary.md", out / "summary.html"
-    md_path.write_text(md)
-    html_path.write_text(page)
-    (out / "metrics.json").write_text(json.dumps(m, indent=2, sort_keys=True))
-    return {"metrics": m, "plots": pngs, "md": md_path, "html": html_path}
-
 
 COMPARE_KEYS = ("qs_rms", "qs_max", "qs_rms_faults", "ps_rms", "ps_max", "ps_rms_faults", "speed_err_rms",
                 "est_err_rms_dr", "est_err_rms_qr", "est_err_max_dr", "est_err_max_qr",
                 "detection_delay_ms_max", "missed_windows", "false_alarm_episodes", "s_1_rms", "s_2_rms")
-
-
-def compare_ch6(runs, labels=None, outdir=".") -> Dict[str, Any]:
-    """Side-by-side table of ch6 runs (e.g. FSMC, FTSMC+ASE, FTSMC+SMO)."""
-    import json
-    from pathlib import Path
-
-    from .plots import plot_compare_ch6
-    from windftc.summary import render
-
-    if labels is None or list(labels) == [r.run_id for r in runs]:
-        labels = [_label(r) for r in runs]
-    out = Path(outdir)
-    out.mkdir(parents=True, exist_ok=True)
-    rows = []
-    for run, lab in zip(runs, labels):
-        mm = compute_metrics_ch6(run)
-        rows.append({"label": lab, "run_id": run.run_id, **{k: mm.get(k) for k in COMPARE_KEYS}})
-    header = ("controller", "run", "Q_s RMS (var)", "Q_s max (var)", "Q_s RMS in F3 (var)", "P_s err RMS (W)",
-              "P_s err max (W)", "P_s err RMS in F3 (W)", "speed err RMS (rad/s)", "i_dr est RMS (A)",
-              "i_qr est RMS (A)", "i_dr est max (A)", "i_qr est max (A)", "max delay (ms)", "missed",
-              "false alarms", "S_1 RMS (A)", "S_2 RMS (A)")
-    keys = ("label", "run_id") + COMPARE_KEYS
-    plot = plot_compare_ch6(runs, labels, out / "compare_ch6.png")
-    intro = [("runs", ", ".join(f"{lab} = {r.run_id}" for lab, r in zip(labels, runs))),
-             ("scenario", ", ".join(sorted({str((r.scenario or {}).get("name", "?")) for r in runs})))]
-    table_rows = [[(_f(r[k]) if isinstance(r[k], float) else r[k]) for k in keys] for r in rows]
-    md, page = render("windftc chapter-6 comparison", intro, [("Main metrics", header, table_rows)], [plot], out)
-    md_path, html_path = out / "compare.md", out / "compare.html"
-    md_path.write_text(md)
-    html_path.write_text(page)
-    (out / "compare.json").write_text(json.dumps(rows, indent=2))
-    return {"rows": rows, "md": md_path, "html": html_path, "plots": [plot]}
