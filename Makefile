@@ -36,6 +36,7 @@ browser:
 
 ## the test suite (what .ci/run calls)
 test: $(STAMP) browser
+	$(VENV)/bin/lint-imports --no-cache
 	ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-$$(( $$$$ % 80 + 20 ))} $(PY) -P -m pytest -q --durations=15 tests
 
 ## real-time factors and recorder throughput (prints numbers, asserts nothing)

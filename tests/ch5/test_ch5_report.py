@@ -5,6 +5,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 WINDFTC = [sys.executable, "-m", "windftc.cli"]
 
 
@@ -23,6 +25,9 @@ def test_report_and_compare(tmp_path):
     assert "eta_aero" in out
     m = json.loads((tmp_path / "r" / "metrics.json").read_text())
     assert m["t_fault"] == 20.0 and m["eta_aero"] > 90.0 and m["zeta_min"] < 0.9
+    from windftc import open_run
+
+    assert open_run(bags / "fntsmc").metrics["eta_aero"] == pytest.approx(m["eta_aero"], rel=1e-12)
     for png in ("ch5_speed.png", "ch5_torque.png", "ch5_power.png"):
         assert (tmp_path / "r" / png).stat().st_size > 10_000
     _cli("report", "--compare", *(str(bags / x) for x in ("smc", "softsmc", "fntsmc")),

@@ -38,6 +38,10 @@ def test_report_metrics_and_plots(bags, tmp_path):
     assert {p.name for p in res["plots"]} == {"ch6_speed.png", "ch6_powers.png", "ch6_currents.png",
                                               "ch6_surfaces.png"}
     assert "F3 windows and detection" in Path(res["md"]).read_text()
+    from windftc import open_run
+
+    om = open_run(bags["ase"]).metrics  # the analysis API uses the run's study too
+    assert om["qs_rms"] == pytest.approx(m["qs_rms"], rel=1e-12) and om["label"] == m["label"]
 
 
 def test_compare(bags, tmp_path):
