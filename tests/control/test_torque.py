@@ -96,11 +96,11 @@ def test_config_values_and_errors(tmp_path):
     text = default_config_path().read_text()
     bad = tmp_path / "torque.yaml"
     for old, new, key in [("omega_delta: 15.0", "omega_delta: 1.0", "omega_delta"),
-                          ("eta_g: 0.98", "eta_g: 1.5", "eta_g"),
+                          (None, "eta_g: 1.5", "eta_g"),  # turbine facts: a file may set its own
                           ("tau_max: 36000.0", "tau_max: -1.0", "tau_max"),
-                          ("k_opt: 1.2171", "k_opt: fast", "k_opt"),
+                          (None, "k_opt: fast", "k_opt"),
                           ("speed_filter_freq: 5.0", "speed_filter_freq: 400.0", "speed_filter_freq")]:
-        bad.write_text(text.replace(old, new, 1))
+        bad.write_text(text.replace(old, new, 1) if old else text + new + "\n")
         with pytest.raises(ConfigError) as ei:
             load_torque_params(bad)
         assert ei.value.file == str(bad) and ei.value.key == key

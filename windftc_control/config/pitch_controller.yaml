@@ -7,11 +7,9 @@
 # upsilon integer; optional operator keys method, integral_method,
 # derivative_method, memory, time_unit, wb, wh, N; pi: optional t_track).
 dt: 0.01                 # s, sample time at which the gains hold
-omega_nom: 162.0         # rad/s, nominal generator speed (Table 4-4)
-beta_min_deg: -3.0       # Remark 4-2
-beta_max_deg: 90.0       # Remark 4-2
+# omega_nom, beta_min_deg, beta_max_deg, rate_max_deg_s: the turbine file's (Table 4-4,
+# Remark 4-2), their one home; a value here would override them for this controller.
 beta_fine_deg: 0.0       # region II parking pitch (Cp max of Equation_4_ at beta = 0)
-rate_max_deg_s: 8.0      # Remark 4-2
 gain_unit: deg          # must be deg: the schema's file unit of kp/ki/kd
 presets:
   pi:                    # conventional PI, Odgaard et al. 2013

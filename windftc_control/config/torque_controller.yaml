@@ -1,10 +1,8 @@
 # Generator torque controller (windftc_control.torque), seed l.1800-1808 and
 # Table 4-4.  Region II: K_opt*omega_g^2; region III: p_rated/(eta_g*omega_g).
 # Keys, units and ranges: TORQUE_PARAMS in windftc_control/schemas.py.
-k_opt: 1.2171            # N*m/(rad/s)^2 on GENERATOR speed (Table 4-4; see torque.py)
-p_rated: 4.8e+6          # W
-eta_g: 0.98              # P_g = eta_g*T_g*omega_g
-omega_nom: 162.0         # rad/s
+# k_opt (on GENERATOR speed, Table 4-4), p_rated, eta_g, omega_nom: the turbine file's, their
+# one home; a value here would override them for this controller.
 omega_delta: 15.0        # rad/s, leave region III below omega_nom - omega_delta (and fine pitch)
 beta_fine_deg: 0.0       # fine pitch
 beta_active_deg: 0.5     # mean pitch above fine pitch + this = pitch active (region III)

@@ -30,7 +30,8 @@ from windftc_faults.injector import SCHEMA as INJECTOR_SCHEMA
 
 from .observer import PassThroughObserverComponent, SensorObserverComponent, load_observer_file
 from .pitch import PitchComponent, envelope_file_values, file_preset, load_pitch_file
-from .schemas import LAW_PARAMS, OBSERVER_PARAMS, PITCH_ENVELOPE, TORQUE_PARAMS, all_gain_fields
+from .schemas import (LAW_PARAMS, OBSERVER_PARAMS, PITCH_ENVELOPE, PITCH_TURBINE_FACTS, TORQUE_PARAMS,
+                      TORQUE_TURBINE_FACTS, all_gain_fields)
 from .torque import TorqueComponent, load_torque_file
 
 SCHEMA = {
@@ -75,20 +76,53 @@ def _base(scenario) -> Optional[Path]:
     return Path(scenario.source).parent if getattr(scenario, "source", None) else None
 
 
+# ------------------------------------------------------------------ turbine facts
+def turbine_facts(scenario, facts: Mapping[str, str]) -> Dict[str, Any]:
+    """Controller parameters that are turbine facts, from the scenario's turbine file (file units).
+
+    ``facts`` maps controller parameter -> turbine file key
+    (:data:`~windftc_control.schemas.PITCH_TURBINE_FACTS`, ``TORQUE_TURBINE_FACTS``).
+    """
+    from windftc_plant.factory import resolve_turbine_file
+    from windftc_plant.params import TURBINE_SCHEMA, TurbineParams
+
+    si = TurbineParams.load(resolve_turbine_file(scenario.turbine, _base(scenario))).si_values()
+    return {name: TURBINE_SCHEMA[key].from_si(si[key]) for name, key in facts.items()}
+
+
+def _given(path: Optional[Path]) -> frozenset:
+    """Keys a controller file sets itself (a turbine fact it gives overrides the turbine's)."""
+    from windftc_interfaces.config import load_yaml
+
+    raw = load_yaml(path) if path is not None else None
+    return frozenset(raw) if isinstance(raw, Mapping) else frozenset()
+
+
+def _unless_given(facts: Optional[Mapping[str, Any]], path: Optional[Path]) -> Dict[str, Any]:
+    given = _given(path)
+    return {k: v for k, v in (facts or {}).items() if k not in given}
+
+
 # ------------------------------------------------------------------ components
 def _pitch(controllers: Mapping[str, Any], dt: float, base: Optional[Path], file,
            algorithm: Optional[str] = None, gains: Optional[Mapping[str, Any]] = None,
-           envelope: Optional[Mapping[str, Any]] = None) -> PitchComponent:
+           envelope: Optional[Mapping[str, Any]] = None,
+           facts: Optional[Mapping[str, Any]] = None) -> PitchComponent:
     c = controllers_config(controllers, file)["pitch"]
     algo = algorithm or c["algorithm"]
     if algo not in LAW_PARAMS:
         raise ConfigError(file, "controllers.pitch.algorithm",
                           f"unknown pitch algorithm {algo!r} (known: {', '.join(LAW_PARAMS)})")
-    pfile = load_pitch_file(_path(c["params_file"], base))
+    from .pitch import default_config_path as pitch_default
+
+    ppath = _path(c["params_file"], base) or pitch_default()
+    pfile = load_pitch_file(ppath)
     scenario_gains = c.get("gains") if algo == c["algorithm"] else None
     values = LAW_PARAMS[algo].resolve(file_preset(pfile, algo), scenario_gains, gains,
                                       file=file, prefix="controllers.pitch.gains")
-    env = {**envelope_file_values(pfile), **dict(envelope or {})}
+    env = {**envelope_file_values(pfile), **_unless_given(facts, ppath), **dict(envelope or {})}
+    if "dt" not in _given(ppath):
+        env["dt"] = dt  # the gains hold at the scenario's sample time
     if abs(env["dt"] - dt) > 1e-12:
         raise ConfigError(file, "dt", f"pitch gains hold at dt={env['dt']:g} s, scenario has {dt:g} s")
     comp = PitchComponent(algo, LAW_PARAMS[algo].to_si(values), PITCH_ENVELOPE.to_si(env))
@@ -97,9 +131,13 @@ def _pitch(controllers: Mapping[str, Any], dt: float, base: Optional[Path], file
 
 
 def _torque(controllers: Mapping[str, Any], dt: float, base: Optional[Path], file,
-            values: Optional[Mapping[str, Any]] = None) -> TorqueComponent:
+            values: Optional[Mapping[str, Any]] = None,
+            facts: Optional[Mapping[str, Any]] = None) -> TorqueComponent:
     c = controllers_config(controllers, file)["torque"]
-    cfg = {**load_torque_file(_path(c["params_file"], base)), **(values or {})}
+    from .torque import default_config_path as torque_default
+
+    tpath = _path(c["params_file"], base) or torque_default()
+    cfg = {**load_torque_file(tpath), **_unless_given(facts, tpath), **(values or {})}
     cfg["dt"] = dt
     comp = TorqueComponent(TORQUE_PARAMS.to_si(cfg))
     comp.reset()
@@ -129,7 +167,7 @@ def pitch_component(scenario, algorithm: Optional[str] = None,
     g = {**dict(gains or {}), **{k: v for k, v in params.items() if k not in PITCH_ENVELOPE}}
     env = {k: v for k, v in params.items() if k in PITCH_ENVELOPE}
     return _pitch(scenario.controllers, scenario.dt, _base(scenario), scenario.source, algorithm,
-                  g or None, env)
+                  g or None, env, turbine_facts(scenario, PITCH_TURBINE_FACTS))
 
 
 def torque_component(scenario, values: Optional[Mapping[str, Any]] = None, **params: Any) -> TorqueComponent:
@@ -140,7 +178,7 @@ def torque_component(scenario, values: Optional[Mapping[str, Any]] = None, **par
     if "dt" in params and abs(float(params["dt"]) - scenario.dt) > 1e-15:
         raise ValueError(f"dt is the scenario's ({scenario.dt:g} s)")
     return _torque(scenario.controllers, scenario.dt, _base(scenario), scenario.source,
-                   {**dict(values or {}), **params})
+                   {**dict(values or {}), **params}, turbine_facts(scenario, TORQUE_TURBINE_FACTS))
 
 
 def observer_component(scenario, values: Optional[Mapping[str, Any]] = None, **params: Any):

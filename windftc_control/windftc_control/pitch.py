@@ -56,7 +56,7 @@ from windftc_interfaces.component import Component
 from windftc_interfaces.config import ConfigError, Field, load_validated
 from windftc_interfaces.contract import DEG, ESTIMATE_CHANNELS
 
-from .schemas import LAW_PARAMS, PITCH_ENVELOPE, law_fields, required_fields
+from .schemas import LAW_PARAMS, PITCH_ENVELOPE, PITCH_TURBINE_FACTS, law_fields, required_fields
 
 #: Index of the generator speed estimate in ``ESTIMATE_CHANNELS``.
 _I_OMEGA_G = [c.name for c in ESTIMATE_CHANNELS].index("omega_g")
@@ -448,7 +448,9 @@ class PitchController:
 #: Validation of ``config/pitch_controller.yaml`` (file units), from the one schema of
 #: each parameter (:mod:`windftc_control.schemas`).
 PITCH_SCHEMA: Dict[str, Field] = {
-    **required_fields(PITCH_ENVELOPE),
+    # the turbine facts and dt are optional here: the scenario's turbine file and dt give them
+    **required_fields(PITCH_ENVELOPE, [n for n in PITCH_ENVELOPE if n not in PITCH_TURBINE_FACTS
+                                       and n != "dt"]),
     "gain_unit": Field(kind="str", required=False, default="deg", choices=("deg",),
                        doc="unit of kp/ki/kd in this file: deg of pitch per rad/s of generator "
                            "speed error (the schema's file_unit)"),

@@ -22,6 +22,21 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 from windftc_interfaces.config import Field
 from windftc_interfaces.contract import DEG
 from windftc_interfaces.schema import Param, ParamSchema
+from windftc_plant.params import TURBINE_SCHEMA
+
+#: Turbine facts the controllers use, controller parameter -> turbine file key: their one
+#: home is the scenario's turbine file; a controller file may still set its own value
+#: (a deliberately different set-point), otherwise the factories take the turbine's.
+PITCH_TURBINE_FACTS: Mapping[str, str] = {"omega_nom": "omega_nom", "beta_min_deg": "beta_min_deg",
+                                          "beta_max_deg": "beta_max_deg",
+                                          "rate_max_deg_s": "rate_max_deg_s"}
+TORQUE_TURBINE_FACTS: Mapping[str, str] = {"k_opt": "k_opt_table", "p_rated": "P_r", "eta_g": "eta_g",
+                                           "omega_nom": "omega_nom"}
+
+
+def _fact(key: str) -> float:
+    """Default of a controller parameter that restates a turbine fact: the turbine schema's."""
+    return TURBINE_SCHEMA[key].default
 
 #: Fractional operator methods (same tuple as :data:`windftc_control.fractional.METHODS`).
 METHODS = ("gl", "caputo", "rl", "oustaloup")
@@ -85,14 +100,15 @@ _REQUIRED = {"pi": ("kp", "ki"), "fopid": ("kp", "ki", "delta", "kd", "mu"),
 PITCH_ENVELOPE = ParamSchema([
     Param("dt", 0.01, unit="s", low=1e-5, high=1.0, doc="sample time at which the gains hold",
           live=False, read_only_reason="the gains hold at this sample time"),
-    Param("omega_nom", 162.0, unit="rad/s", low=1.0, high=1000.0, doc="nominal generator speed (Table 4-4)"),
-    Param("beta_min_deg", -3.0, unit="rad", file_unit="deg", scale=DEG, low=-10.0, high=10.0,
+    Param("omega_nom", _fact("omega_nom"), unit="rad/s", low=1.0, high=1000.0,
+          doc="nominal generator speed (Table 4-4; default: the turbine file's)"),
+    Param("beta_min_deg", _fact("beta_min_deg"), unit="rad", file_unit="deg", scale=DEG, low=-10.0, high=10.0,
           doc="pitch angle lower limit (Remark 4-2)"),
-    Param("beta_max_deg", 90.0, unit="rad", file_unit="deg", scale=DEG, low=10.0, high=95.0,
+    Param("beta_max_deg", _fact("beta_max_deg"), unit="rad", file_unit="deg", scale=DEG, low=10.0, high=95.0,
           doc="pitch angle upper limit (Remark 4-2)"),
     Param("beta_fine_deg", 0.0, unit="rad", file_unit="deg", scale=DEG, low=-10.0, high=10.0,
           doc="fine pitch: the law's lower output limit (region II parking pitch)"),
-    Param("rate_max_deg_s", 8.0, unit="rad/s", file_unit="deg/s", scale=DEG, low=0.1, high=50.0,
+    Param("rate_max_deg_s", _fact("rate_max_deg_s"), unit="rad/s", file_unit="deg/s", scale=DEG, low=0.1, high=50.0,
           doc="pitch rate limit (Remark 4-2)"),
 ], "pitch_controller")
 
@@ -133,11 +149,12 @@ def resolve_law(law: str, *layers: Optional[Mapping[str, Any]], file=None,
 
 # ------------------------------------------------------------------- torque
 TORQUE_PARAMS = ParamSchema([
-    Param("k_opt", 1.2171, unit="N*m/(rad/s)^2", low=1e-6, high=1e3,
+    Param("k_opt", _fact("k_opt_table"), unit="N*m/(rad/s)^2", low=1e-6, high=1e3,
           doc="region II MPPT gain on generator speed (Table 4-4)"),
-    Param("p_rated", 4.8e6, unit="W", low=1.0, high=2e7, doc="rated electrical power P_r"),
-    Param("eta_g", 0.98, unit="1", low=0.5, high=1.0, doc="generator efficiency, P_g = eta_g*T_g*omega_g"),
-    Param("omega_nom", 162.0, unit="rad/s", low=1.0, high=1000.0, doc="nominal generator speed"),
+    Param("p_rated", _fact("P_r"), unit="W", low=1.0, high=2e7, doc="rated electrical power P_r"),
+    Param("eta_g", _fact("eta_g"), unit="1", low=0.5, high=1.0, doc="generator efficiency, P_g = eta_g*T_g*omega_g"),
+    Param("omega_nom", _fact("omega_nom"), unit="rad/s", low=1.0, high=1000.0,
+          doc="nominal generator speed (default: the turbine file's)"),
     Param("omega_delta", 15.0, unit="rad/s", low=0.0, high=500.0,
           doc="leave region III below omega_nom - omega_delta (and fine pitch)"),
     Param("beta_fine_deg", 0.0, unit="rad", file_unit="deg", scale=DEG, low=-10.0, high=10.0,
@@ -165,7 +182,7 @@ TORQUE_PARAMS = ParamSchema([
           live=False, read_only_reason="filter coefficients are set at start"),
 ], "torque_controller")
 #: Keys torque_controller.yaml must give (the filter keys are optional).
-TORQUE_REQUIRED = tuple(TORQUE_PARAMS)[:13]
+TORQUE_REQUIRED = tuple(n for n in tuple(TORQUE_PARAMS)[:13] if n not in TORQUE_TURBINE_FACTS and n != "dt")
 
 # ------------------------------------------------------------------- observer
 OBSERVER_PARAMS = ParamSchema([
@@ -198,6 +215,6 @@ def required_fields(schema: ParamSchema, required=None) -> Dict[str, Field]:
     return {n: (p.field(required=True) if n in req else p.field()) for n, p in schema.items()}
 
 
-__all__ = ["PI_PARAMS", "FOPID_PARAMS", "EM_FOPID_PARAMS", "LAW_PARAMS", "LAW_GAINS", "PITCH_ENVELOPE",
+__all__ = ["PITCH_TURBINE_FACTS", "TORQUE_TURBINE_FACTS", "PI_PARAMS", "FOPID_PARAMS", "EM_FOPID_PARAMS", "LAW_PARAMS", "LAW_GAINS", "PITCH_ENVELOPE",
            "TORQUE_PARAMS", "TORQUE_REQUIRED", "OBSERVER_PARAMS", "law_fields", "all_gain_fields",
            "resolve_law", "required_fields", "METHODS"]
