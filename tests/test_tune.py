@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from windftc.tune import DIVERGED, KEYS, bounds_for, objective, tune, write_params
+from windftc.studies.ch4.tune import DIVERGED, KEYS, bounds_for, objective, tune, write_params
 from windftc_control.factory import build_pitch
 from windftc_control.pitch import load_pitch_params
 from windftc_faults.scenario import load_scenario

@@ -278,26 +278,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="wall-clock (HIL) latency window of the graph in seconds (default 600; 0 = skip)")
     p.set_defaults(func=cmd_bench)
 
-    p = sub.add_parser("tune", help="tune a pitch controller (DWPFA, FA, PSO, GWO, DE) in-process")
-    p.add_argument("scenario", nargs="?", default="tune_region3",
-                   help="scenario to tune on (default tune_region3: 300 s above rated with F5)")
-    p.add_argument("--controller", choices=("pi", "fopid", "em_fopid"), default="em_fopid")
-    p.add_argument("--algorithm", choices=("dwpfa", "fa", "pso", "gwo", "de"), default="dwpfa")
-    p.add_argument("--nfe", type=int, default=400, help="objective evaluations (exact budget)")
-    p.add_argument("--pop", type=int, default=20, help="population size")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--duration", type=float, help="use only the first DURATION s of the scenario")
-    p.add_argument("--ranges", choices=("golden", "seed"), default="golden",
-                   help="fractional-order range: golden 0.3..0.95 or seed 0..2")
-    p.add_argument("--k-max", type=float, default=500.0, help="upper bound of Kp, Ki, Kd (deg per rad/s)")
-    p.add_argument("--engine", choices=("serial", "threads"), default="threads",
-                   help="evaluate populations serially or on local threads running the "
-                        "compiled fused loop in parallel (default)")
-    p.add_argument("--address", help="evaluate on a Dask scheduler instead (tcp://host:port)")
-    p.add_argument("--workers", type=int, default=2, help="local threads")
-    p.add_argument("--out", default="tuned/pitch_controller.yaml", help="parameter file to write")
-    p.set_defaults(func=lambda a: __import__("windftc.tune", fromlist=["main"]).main(a))
+    from .tune import add_parser as _tune_parser
 
+    _tune_parser(sub)
     from .campaign import add_parser as _campaign_parser
 
     _campaign_parser(sub)

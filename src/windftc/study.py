@@ -42,6 +42,20 @@ class Tunable:
     laws: Tuple[str, ...]
     params: Mapping[str, Tuple[str, ...]]
     scenario_key: str
+    #: ``objective(run) -> J`` or ``(J, details)`` for this block (None: the study's)
+    objective: Optional[Callable[[Any], Any]] = None
+    #: topics the objective reads (empty: every vector topic of the diagram)
+    record: Tuple[str, ...] = ()
+    #: named factory-argument sets of the block; J is summed over one run of each
+    #: (e.g. chapter 5's measured and estimated wind); empty: one run
+    variants: Tuple[Tuple[str, Mapping[str, Any]], ...] = ()
+    #: J of a candidate whose run cannot be built or is not finite
+    penalty: float = 1e12
+    #: named narrowings of the ``Param.tune`` bounds (``--ranges``); the first is the default
+    ranges: Mapping[str, Mapping[str, Tuple[float, float]]] = field(default_factory=dict)
+    #: ``write(result, path) -> [paths]``: the block's own parameter-file format
+    #: (None: the result record as YAML, which scenarios can name as a gain file)
+    write: Optional[Callable[..., Any]] = None
 
 
 @dataclass(frozen=True)
@@ -58,8 +72,11 @@ class Study:
     compare_keys: Tuple[str, ...] = ()
     #: tunable blocks by name (``windftc tune --block``); the first is the default
     tunables: Mapping[str, Tunable] = field(default_factory=dict)
-    #: ``objective(metrics) -> float`` minimised by ``windftc tune`` (lower is better)
-    objective: Optional[Callable[[Mapping[str, Any]], float]] = None
+    #: ``objective(run) -> J`` or ``(J, details)`` minimised by ``windftc tune`` (lower is
+    #: better); ``run`` is a :class:`windftc.bag.Run` of one finished in-process run with the
+    #: tunable's recorded topics, the scenario and the parameter snapshot; its ``meta`` names
+    #: the tuned ``block``, ``law`` and ``variant``.  A tunable's own ``objective`` wins.
+    objective: Optional[Callable[[Any], Any]] = None
     #: ``headline(metrics) -> str``: the one line ``windftc report`` prints
     headline: Callable[[Mapping[str, Any]], str] = lambda m: ""
     #: ``bench(out_dir, graph_seconds) -> dict`` rows printed by ``windftc bench``

@@ -1,27 +1,32 @@
-"""``windftc tune``: tune a pitch controller with FA/DWPFA/PSO/GWO/DE on the in-process runner.
+"""``windftc tune``: tune any study's tunable block with FA/DWPFA/PSO/GWO/DE on the in-process loop.
 
-Objective (seed Sec. 4.5.2, ITSE plus control effort and a constraint penalty)::
+The scenario's diagram names its study (:func:`windftc.study.study_of_scenario`);
+the study declares its tunable blocks (:class:`windftc.study.Tunable`: block,
+law selection, searched parameters per law, where the gains go in the
+scenario) and its objective (a function of one finished run, lower is better).
+Nothing here knows a chapter:
 
-    J = sum_k (t_k * e_k^2 + u_k^2) * dt + V_c
+* **search space**: the ``Param.tune`` bounds of the block's schema for the
+  chosen law (:meth:`ParamSchema.bounds`), optionally narrowed by a named
+  range of the tunable (``--ranges``) or capped (``--k-max``);
+* **start ("hand") gains**: the tuned block's section of ``controllers`` and
+  those of the study's other tunable blocks lose their ``gains`` (a shipped
+  scenario carries tuned sets), so every gain not searched is the schema
+  default / preset, and the start point is the block's effective values;
+  ``--set`` items are applied after that (e.g. a tuned current loop held
+  fixed while tuning the speed loop);
+* **evaluation**: one candidate = one complete fused-loop run
+  (:class:`windftc.campaign.ClosedLoop`) with the block rebuilt from the
+  candidate's gains, one run per variant of the tunable (J summed), on
+  :class:`windftc.campaign.Pool` (threads by default, Dask with
+  ``--address``); results do not depend on the engine.
 
-with ``e = omega_g - omega_nom`` (true generator speed, rad/s), ``u`` the pitch
-reference (rad), and ``V_c = 1e12`` when a run violates the operating
-envelope: non-finite values or omega_g above 1.3 omega_nom (runaway).  The
-pitch angle and rate limits (-3..90 deg, +-8 deg/s) are hard limits of the
-plant's actuators and of the controller's output stage, so they cannot be
-violated; how long the reference rides the rate limit is reported, not
-penalised: with the benchmark's speed-sensor noise (sigma 0.05 rad/s) even
-the Table 4-5 PI does so most of the time (measured: 39 s of 60 s), so a
-penalty on it would rank noise, not control.
-
-Search ranges: the seed's ``0 <= K < 500`` (gains must be non-negative,
-Sec. 4.5.2) with ``0 < delta, mu < 2``, or the golden zone ``0.3 < delta, mu
-< 0.95``; ``gamma`` in (0, 1).  Gains are in the units of
-``config/pitch_controller.yaml`` (deg of pitch per rad/s).
-
-Evaluations of a population run in parallel on the fused compiled loop
-(:class:`windftc.campaign.Pool`: threads by default, a Dask cluster with
-``--address``); results are identical to serial for the same seeds.
+The result keeps the best gains found, or the start gains when the search
+did not beat them (``source``), with the J of both, evaluated by the same
+engine.  It is written with the tunable's own writer (chapter 4: a
+``pitch_controller.yaml``) or as a YAML record that scenarios can name as a
+gain file (``tuned_ch5_*.yaml``, ``tuned_ch6_*.yaml``), plus ``.json`` and a
+convergence plot.
 """
 from __future__ import annotations
 
@@ -29,203 +34,409 @@ import copy
 import functools
 import json
 import math
+import threading
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 import yaml
 
 from windftc_faults.scenario import Scenario, load_scenario, parse_scenario
 
-KEYS = {"pi": ("kp", "ki"), "fopid": ("kp", "ki", "delta", "kd", "mu"),
-        "em_fopid": ("kp", "ki", "delta", "kd", "mu", "gamma")}
-SEED_TABLE_4_5 = {"pi": {"kp": 4.0, "ki": 1.0},
-                  "fopid": {"kp": 8.2, "ki": 3.0, "delta": 0.7, "kd": 2.0, "mu": 0.5},
-                  "em_fopid": {"kp": 5.5, "ki": 2.1, "delta": 0.8, "kd": 1.8, "mu": 0.45, "gamma": 0.7}}
-DIVERGED = 1e12
-#: Golden zone of the fractional orders (Sec. 4.5.2), a narrowing of the schema range.
-GOLDEN = (0.3, 0.95)
+from .study import Study, Tunable, studies, study_of_scenario
 
 
-def bounds_for(controller: str, ranges: str = "golden", k_max: float = 500.0) -> np.ndarray:
-    """Search bounds (file units) of ``KEYS[controller]``: the law schema's ``bounds()``
-    (:mod:`windftc_control.schemas`, one declaration per parameter), gains capped at
-    ``k_max``; ``ranges="golden"`` narrows delta and mu to the golden zone."""
-    from windftc_control.schemas import LAW_PARAMS
+# ---------------------------------------------------------------- problem
 
-    if ranges not in ("seed", "golden"):
-        raise KeyError(ranges)
-    b = LAW_PARAMS[controller].bounds(KEYS[controller])
-    out = []
-    for k in KEYS[controller]:
-        lo, hi = b[k]
-        if k in ("kp", "ki", "kd"):
-            hi = min(hi, k_max)
-        elif k in ("delta", "mu") and ranges == "golden":
-            lo, hi = max(lo, GOLDEN[0]), min(hi, GOLDEN[1])
-        out.append((lo, hi))
-    return np.asarray(out, dtype=float)
+def narrow_bounds(bounds: Mapping[str, Tuple[float, float]], narrowing: Mapping[str, Tuple[float, float]] = (),
+                  k_max: Optional[float] = None) -> Dict[str, Tuple[float, float]]:
+    """Schema bounds intersected with a named narrowing and every upper bound capped at ``k_max``."""
+    out = {}
+    narrowing = dict(narrowing or {})
+    for k, (lo, hi) in bounds.items():
+        lo, hi = float(lo), float(hi)
+        if k_max is not None:
+            hi = min(hi, float(k_max))
+        if k in narrowing:
+            lo, hi = max(lo, float(narrowing[k][0])), min(hi, float(narrowing[k][1]))
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ValueError(f"search bounds of {k!r} are [{lo:g}, {hi:g}]: give the schema Param a "
+                             "finite tune=(low, high)")
+        out[k] = (lo, hi)
+    return out
 
 
-@functools.lru_cache(maxsize=4)
+def tunable_of(study: Study, block: Optional[str]) -> Tuple[str, Tunable]:
+    """``(name, tunable)`` of ``block`` (tunable name or block name; None: the study's first)."""
+    if not study.tunables:
+        raise KeyError(f"study {study.name} declares no tunable block")
+    if block is None:
+        name = next(iter(study.tunables))
+        return name, study.tunables[name]
+    for name, t in study.tunables.items():
+        if block in (name, t.block):
+            return name, t
+    raise KeyError(f"study {study.name} has no tunable block {block!r} "
+                   f"(have {', '.join(study.tunables)})")
+
+
+def _section(t: Tunable) -> str:
+    head, _, sec = t.scenario_key.partition(".")
+    if head != "controllers" or not sec:
+        raise ValueError(f"tunable {t.block}: scenario_key must be controllers.<section>")
+    return sec
+
+
+def hand_scenario(sc: Scenario, study: Study, name: Optional[str] = None, law: Optional[str] = None) -> Scenario:
+    """``sc`` with the ``gains`` of every tunable block's section dropped; ``name``'s law set to ``law``."""
+    ctl = copy.deepcopy(dict(sc.controllers))
+    for n, t in study.tunables.items():
+        sec = dict(ctl.get(_section(t)) or {})
+        sec.pop("gains", None)
+        if n == name and law is not None and t.selection:
+            sec[t.selection] = law
+        ctl[_section(t)] = sec
+    return sc.with_overrides(controllers=ctl)
+
+
+def _text(sc: Scenario) -> str:
+    data = sc.to_dict()
+    data["_source"] = sc.source
+    return yaml.safe_dump(data)
+
+
+@functools.lru_cache(maxsize=8)
 def _scenario(text: str) -> Scenario:
     data = yaml.safe_load(text)
     return parse_scenario(data, data.pop("_source", None))
 
 
-def _with_gains(sc: Scenario, controller: str, gains: Dict[str, float]) -> Scenario:
-    ctl = copy.deepcopy(dict(sc.controllers))
-    ctl["pitch"] = {"algorithm": controller, "gains": {k: float(v) for k, v in gains.items()}}
-    return sc.with_overrides(controllers=ctl)
+@dataclass(frozen=True)
+class Spec:
+    """Everything a worker needs to evaluate a candidate (picklable for Dask)."""
+
+    text: str                       # scenario YAML
+    study: str
+    tunable: str
+    law: str
+    names: Tuple[str, ...]
+    fixed: str = "{}"               # JSON of ClosedLoop overrides held fixed
+
+    @property
+    def key(self) -> str:
+        return json.dumps([self.text, self.study, self.tunable, self.law, self.fixed])
 
 
-def _J(sc: Scenario, tr, cp) -> Tuple[float, dict]:
-    omega_nom = 162.0
-    dt = sc.dt
-    w = tr["omega_g"]
-    u = cp["beta_ref1"]
-    if not (np.all(np.isfinite(w)) and np.all(np.isfinite(u))) or w.max() > 1.3 * omega_nom:
-        return DIVERGED, {"diverged": True}
-    e = w - omega_nom
-    itse = float(np.sum(tr.t * e ** 2) * dt)
-    effort = float(np.sum(u ** 2) * dt)
-    rate_lim = 8.0 * math.pi / 180.0 * dt
-    at_rate = float(np.sum(np.abs(np.diff(u)) >= rate_lim * (1 - 1e-9)) * dt)
-    return itse + effort, {"itse": itse, "effort": effort, "rate_limit_s": at_rate, "V_c": 0.0}
+_PARAMS: Dict[str, dict] = {}
+_PLOCK = threading.Lock()
 
 
-def objective(sc: Scenario, controller: str, gains: Dict[str, float]) -> Tuple[float, dict]:
-    """J for one gain set on one scenario, and its parts (one fused closed-loop run)."""
+def _objects(spec: Spec):
+    sc = _scenario(spec.text)
+    st = studies()[spec.study]
+    t = st.tunables[spec.tunable]
+    return sc, st, t
+
+
+def base_overrides(spec: Spec) -> Dict[str, Dict[str, Any]]:
+    """The fixed ClosedLoop overrides plus the tuned block's law selection."""
+    _, _, t = _objects(spec)
+    over = {k: dict(v) for k, v in json.loads(spec.fixed).items()}
+    if t.selection:
+        over[t.block] = {**over.get(t.block, {}), t.selection: spec.law}
+    return over
+
+
+def _params(spec: Spec) -> dict:
+    """The run's parameter snapshot (built once per problem, with the fixed overrides)."""
+    with _PLOCK:
+        if spec.key not in _PARAMS:
+            sc, st, _ = _objects(spec)
+            _PARAMS[spec.key] = st.params_snapshot(sc, base_overrides(spec))
+        return _PARAMS[spec.key]
+
+
+def _record(spec: Spec) -> Tuple[str, ...]:
+    from .sim import scenario_diagram
+
+    sc, _, t = _objects(spec)
+    return tuple(t.record) or tuple(scenario_diagram(sc).vector_topics)
+
+
+def evaluate(spec: Spec, x: Sequence[float]) -> Tuple[float, Dict[str, Any]]:
+    """J and its parts of one candidate ``x`` (values of ``spec.names``): one run per variant."""
+    from .bag import Run
     from .campaign import loop_for
 
-    loop = loop_for(sc.name + repr(sc.to_dict()), sc, ("truth", "cmd_pitch"))
-    sig = loop.run({"pitch_controller": {"algorithm": controller,
-                                         "gains": {k: float(v) for k, v in gains.items()}}})
-    return _J(sc, sig["truth"], sig["cmd_pitch"])
+    sc, st, t = _objects(spec)
+    obj = t.objective or st.objective
+    if obj is None:
+        raise ValueError(f"study {st.name} declares no objective for {spec.tunable}")
+    x = np.asarray(x, dtype=float)
+    if not np.all(np.isfinite(x)):
+        return t.penalty, {}
+    gains = {n: float(v) for n, v in zip(spec.names, x)}
+    params = _params(spec)
+    loop = loop_for(spec.text, sc, _record(spec))
+    variants = tuple(t.variants) or (("", {}),)
+    total, details = 0.0, {}
+    for vname, vkw in variants:
+        over = base_overrides(spec)
+        over[t.block] = {**over.get(t.block, {}), **dict(vkw), **gains}
+        try:
+            sig = loop.run(over)
+        except (ValueError, ZeroDivisionError, FloatingPointError):
+            return t.penalty, {}
+        run = Run("tune", Path("."), sig, sc.to_dict(), params,
+                  {"mode": "tune", "block": t.block, "law": spec.law, "variant": vname})
+        out = obj(run)
+        j, d = out if isinstance(out, tuple) else (out, {})
+        if not math.isfinite(j):
+            return t.penalty, {}
+        total += float(j)
+        details.update({(f"{k}_{vname}" if vname else k): v for k, v in (d or {}).items()})
+    return total, details
 
 
 def _evaluate(task) -> float:
-    """Pool worker: (scenario YAML text, controller, key order, x) -> J."""
-    text, controller, keys, x = task
+    """Legacy pool worker ``(scenario YAML, law, names, x) -> J`` (``windftc bench``'s tuning rows):
+    the tunable of the scenario's study that has ``law``."""
+    text, law, keys, x = task
     sc = _scenario(text)
-    gains = dict(zip(keys, x))
-    if "upsilon" not in gains and controller == "em_fopid":
-        gains["upsilon"] = 4
-    return objective(sc, controller, gains)[0]
+    st = study_of_scenario(sc)
+    name = next(n for n, t in st.tunables.items() if law in t.laws)
+    return evaluate(Spec(text, st.name, name, law, tuple(keys)), x)[0]
 
 
-def tune(sc: Scenario, controller: str, algorithm: str, nfe: int, pop: int, seed: int,
-         ranges: str = "golden", k_max: float = 500.0, engine=None) -> dict:
-    """Tune ``controller`` on ``sc``; each population is evaluated in parallel on ``engine``.
+def __getattr__(name):  # the Table 4-5 gains moved to the chapter-4 study (bench.py still imports them here)
+    if name == "SEED_TABLE_4_5":
+        import importlib
 
-    ``engine`` is a :class:`windftc.campaign.Pool` (threads on the fused loop by
-    default, or a Dask cluster); the result does not depend on it.
+        return importlib.import_module("windftc.studies.ch4.tune").SEED_TABLE_4_5
+    raise AttributeError(name)
+
+
+def _task(task) -> Tuple[float, Dict[str, Any]]:
+    """Pool worker: ``(spec, x)`` -> ``(J, details)``."""
+    spec, x = task
+    return evaluate(spec, x)
+
+
+@dataclass
+class Problem:
+    """One tuning problem: a study's tunable block and law on a scenario (see :func:`problem`)."""
+
+    spec: Spec
+    sc: Scenario
+    study: Study
+    name: str
+    tunable: Tunable
+    law: str
+    bounds: Dict[str, Tuple[float, float]]
+    start: Dict[str, float]
+    fixed: Dict[str, Dict[str, Any]] = field(default_factory=dict)
+
+    @property
+    def names(self) -> Tuple[str, ...]:
+        return self.spec.names
+
+    @property
+    def bounds_array(self) -> np.ndarray:
+        return np.asarray([self.bounds[n] for n in self.names], dtype=float)
+
+    def gains(self, x: Sequence[float]) -> Dict[str, float]:
+        return {n: float(v) for n, v in zip(self.names, x)}
+
+    def overrides(self, x: Sequence[float]) -> Dict[str, Dict[str, Any]]:
+        """The ClosedLoop overrides of candidate ``x`` (first variant)."""
+        over = base_overrides(self.spec)
+        vkw = dict(self.tunable.variants[0][1]) if self.tunable.variants else {}
+        over[self.tunable.block] = {**over.get(self.tunable.block, {}), **vkw, **self.gains(x)}
+        return over
+
+    def evaluate(self, x: Sequence[float]) -> Tuple[float, Dict[str, Any]]:
+        return evaluate(self.spec, x)
+
+    def evaluate_gains(self, gains: Mapping[str, float]) -> Tuple[float, Dict[str, Any]]:
+        """J of a gain mapping (missing names: the start values)."""
+        g = {**self.start, **{k: float(v) for k, v in gains.items()}}
+        extra = set(g) - set(self.names)
+        if extra:
+            raise KeyError(f"not searched for {self.law}: {sorted(extra)} (searched: {', '.join(self.names)})")
+        return self.evaluate([g[n] for n in self.names])
+
+    def map(self, engine, xs: Sequence[Sequence[float]]) -> List[Tuple[float, Dict[str, Any]]]:
+        return engine.map(_task, [(self.spec, tuple(map(float, x))) for x in xs])
+
+
+def problem(scenario, block: Optional[str] = None, law: Optional[str] = None, *, sets: Sequence[str] = (),
+            duration: Optional[float] = None, ranges: Optional[str] = None, k_max: Optional[float] = None,
+            fixed: Optional[Mapping[str, Mapping[str, Any]]] = None, hand: bool = True) -> Problem:
+    """The tuning problem of ``block``/``law`` on ``scenario`` (name, path or :class:`Scenario`).
+
+    ``sets``: ``--set`` items applied after the hand reset; ``ranges``: a named
+    narrowing of the tunable (None: its first, if any); ``fixed``: ClosedLoop
+    overrides held fixed in every run; ``hand=False`` keeps the scenario's gains.
+    """
+    from windftc_faults.scenario import apply_text_overrides
+    from windftc_interfaces.component import block_values
+    from windftc_interfaces.diagram import build_component
+
+    from .sim import scenario_diagram
+
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    st = study_of_scenario(sc)
+    name, t = tunable_of(st, block)
+    dia = scenario_diagram(sc)
+    if law is None:
+        law = (build_component(dia.block(t.block), sc).selections().get(t.selection)
+               if t.selection else t.laws[0])
+    if law not in t.laws:
+        raise KeyError(f"{name}: law {law!r} is not tunable (have {', '.join(t.laws)})")
+    if hand:
+        sc = hand_scenario(sc, st, name, law)
+    if sets:
+        sc = apply_text_overrides(sc, list(sets))
+    if duration:
+        sc = sc.with_overrides(duration=float(duration))
+    names = tuple(t.params[law])
+    fixed = {k: dict(v) for k, v in (fixed or {}).items()}
+    spec = Spec(_text(sc), st.name, name, law, names, json.dumps(fixed, sort_keys=True))
+    comp = build_component(dia.block(t.block), sc, **base_overrides(spec).get(t.block, {}))
+    if ranges is None:
+        ranges = next(iter(t.ranges), None)
+    if ranges is not None and ranges not in t.ranges:
+        raise KeyError(f"{name}: no range {ranges!r} (have {', '.join(t.ranges) or 'none'})")
+    bounds = narrow_bounds(comp.SCHEMA.bounds(names), t.ranges.get(ranges, {}) if ranges else {}, k_max)
+    vals = block_values(comp)
+    start = {n: float(vals[n]) for n in names}
+    return Problem(spec, sc, st, name, t, law, bounds, start, fixed)
+
+
+# ---------------------------------------------------------------- search
+
+def search(prob: Problem, algorithm: str = "dwpfa", nfe: int = 200, pop: int = 20, seed: int = 0,
+           engine=None, **opt_kw) -> dict:
+    """Minimise the study's objective over ``prob``'s bounds; populations evaluated on ``engine``.
+
+    ``engine`` is a :class:`windftc.campaign.Pool` (default: 2 threads); the
+    result does not depend on it.  ``nfe`` is the exact search budget; the
+    start gains and the best are evaluated once more (not counted).
     """
     from windftc_control.tuning import make_optimizer
 
     from .campaign import Pool
 
-    keys = KEYS[controller]
-    bounds = bounds_for(controller, ranges, k_max)
-    data = sc.to_dict()
-    data["_source"] = sc.source
-    text = yaml.safe_dump(data)
     own = engine is None
     eng = engine or Pool(2)
-    calls: List[float] = []
+    names = prob.names
+    b = prob.bounds_array
 
     def batch(X: np.ndarray) -> np.ndarray:
-        vals = eng.map(_evaluate, [(text, controller, keys, tuple(map(float, x))) for x in X])
-        calls.extend(vals)
-        return np.asarray(vals, dtype=float)
+        return np.asarray([j for j, _ in prob.map(eng, X)], dtype=float)
 
-    opt = make_optimizer(algorithm, bounds, pop_size=pop, max_nfe=nfe, seed=seed)
-    t0 = time.perf_counter()
+    opt = make_optimizer(algorithm, b, pop_size=pop, max_nfe=nfe, seed=seed, **opt_kw)
     try:
+        (j0, d0), = prob.map(eng, [[prob.start[n] for n in names]])
+        t0 = time.perf_counter()
         res = opt.minimize(batch)
+        wall = time.perf_counter() - t0
+        (j1, d1), = prob.map(eng, [res.x_best])
     finally:
         if own:
             eng.close()
-    wall = time.perf_counter() - t0
-    best = {k: float(v) for k, v in zip(keys, res.x_best)}
-    return {"controller": controller, "algorithm": algorithm, "gains": best,
-            "J": float(res.f_best), "nfe": int(res.nfe), "history": [list(map(float, h)) for h in res.history],
-            "wall_s": wall, "evals_per_s": res.nfe / wall if wall > 0 else float("nan"),
-            "bounds": bounds.tolist(), "keys": list(keys), "seed": seed}
+    best = prob.gains(res.x_best)
+    source = "search"
+    j, d, gains = float(j1), d1, best
+    if j0 < j1:  # the search did not beat the start gains: keep them
+        source, j, d, gains = "start", float(j0), d0, dict(prob.start)
+    t = prob.tunable
+    return {"study": prob.study.name, "tunable": prob.name, "block": t.block, "selection": t.selection,
+            "law": prob.law, "controller": prob.law, "scenario": prob.sc.name,
+            "duration": float(prob.sc.duration), "algorithm": algorithm, "nfe": int(res.nfe), "pop": pop,
+            "seed": seed, "workers": getattr(eng, "kind", ""), "wall_s": round(wall, 3),
+            "evals_per_s": res.nfe / wall if wall > 0 else float("nan"),
+            "gains": gains, "J": j, "details": _plain(d), "source": source,
+            "J_search": float(j1), "search_gains": best,
+            "default_gains": dict(prob.start), "J_default": float(j0), "default_details": _plain(d0),
+            "fixed": {k: dict(v) for k, v in prob.fixed.items()},
+            "ranges": {n: list(prob.bounds[n]) for n in names}, "keys": list(names),
+            "bounds": b.tolist(), "history": [[int(h[0]), float(h[1])] for h in res.history]}
 
 
-def write_params(result: dict, path: Path) -> Tuple[Path, Path]:
-    """A pitch_controller.yaml-format file (preset = the controller) and a ROS params file."""
-    from windftc_interfaces.paths import config_path
+def _plain(d):
+    from .study import plain
 
-    base = yaml.safe_load(config_path("windftc_control", "pitch_controller.yaml").read_text())
-    gains = dict(result["gains"])
-    if result["controller"] == "em_fopid":
-        gains.setdefault("upsilon", 4)
-    base["presets"][result["controller"]] = gains
+    return plain(dict(d or {}))
+
+
+def compare_start(prob: Problem, result: Mapping[str, Any], engine) -> Dict[str, Dict[str, Any]]:
+    """The study's compare keys of full runs with the start and the tuned gains (in memory)."""
+    from .bag import Run
+    from .campaign import ClosedLoop
+
+    labels = (("start", result["default_gains"]), ("tuned", result["gains"]))
+
+    def one(item):
+        label, gains = item
+        from .sim import scenario_diagram
+
+        over = prob.overrides([gains[n] for n in prob.names])
+        sig = ClosedLoop(prob.sc, scenario_diagram(prob.sc).vector_topics).run(over)
+        run = Run(label, Path("."), sig, prob.sc.to_dict(), prob.study.params_snapshot(prob.sc, over),
+                  {"mode": "tune"})
+        m = prob.study.metrics(run)
+        return label, {k: m.get(k) for k in prob.study.compare_keys}
+
+    return {label: {"gains": dict(g), **vals} for (label, vals), (_, g) in zip(engine.map(one, labels), labels)}
+
+
+def write_result(result: Mapping[str, Any], path) -> List[Path]:
+    """The result record as YAML (folders created); scenarios can name it as a gain file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w") as fh:
-        fh.write(f"# Tuned by windftc tune ({result['algorithm']}, NFE {result['nfe']}, "
-                 f"J = {result['J']:.6g}); gains in {base.get('gain_unit', 'deg')} per rad/s.\n")
-        yaml.safe_dump(base, fh, sort_keys=False)
-    ros = path.with_name(path.stem + "_ros.yaml")
-    with open(ros, "w") as fh:
-        yaml.safe_dump({"/pitch_controller": {"ros__parameters": {
-            "algorithm": result["controller"], **{k: (int(v) if k == "upsilon" else float(v))
-                                                  for k, v in gains.items()}}}}, fh, sort_keys=False)
-    return path, ros
-
-
-def compare_with_seed(sc: Scenario, result: dict) -> dict:
-    """||P_g - P_g,opt||_2 and J of the tuned gains and of Table 4-5 on the tuning scenario."""
-    from .bag import Run
-    from .study import params_snapshot as _params
-    from .metrics import compute_metrics
-    from .sim import simulate
-
-    out = {}
-    for label, gains in (("tuned", result["gains"]), ("table_4_5", SEED_TABLE_4_5[result["controller"]])):
-        g = dict(gains)
-        if result["controller"] == "em_fopid":
-            g.setdefault("upsilon", 4)
-        s2 = _with_gains(sc, result["controller"], g)
-        r = simulate(s2)
-        m = compute_metrics(Run(label, None, r.signals, s2.to_dict(), _params(s2), {}))
-        out[label] = {"gains": g, "J": objective(sc, result["controller"], g)[0],
-                      "pg_err_l2": m["pg_err_l2"], "omega_g_rms_err": m["omega_g_rms_err"]}
-    return out
+    path.write_text(yaml.safe_dump(_plain(result), sort_keys=False))
+    return [path]
 
 
 def main(args) -> int:
     from .campaign import Pool
 
     sc = load_scenario(args.scenario)
-    if args.duration:
-        sc = sc.with_overrides(duration=args.duration)
-    eng = Pool(1 if args.engine == "serial" else args.workers, args.address)
-    try:
-        res = tune(sc, args.controller, args.algorithm, args.nfe, args.pop, args.seed, args.ranges,
-                   args.k_max, eng)
-    finally:
-        eng.close()
-    p, ros = write_params(res, Path(args.out))
-    print(f"{res['algorithm']} on {sc.name} ({sc.duration:g} s): NFE {res['nfe']}, best J {res['J']:.6g}, "
-          f"{res['evals_per_s']:.2f} evaluations/s")
+    block, law = args.block, args.law
+    if getattr(args, "controller", None):  # chapter-4 spelling: --controller em_fopid
+        block, law = block or "pitch", law or args.controller
+    prob = problem(sc, block, law, sets=args.set or (), duration=args.duration, ranges=args.ranges,
+                   k_max=args.k_max)
+    workers = 1 if getattr(args, "engine", "threads") == "serial" else args.workers
+    with Pool(workers, args.address) as eng:
+        res = search(prob, args.algorithm, args.nfe, args.pop, args.seed, eng)
+        cmp = compare_start(prob, res, eng) if prob.study.compare_keys else {}
+    out = Path(args.out or f"tuned/{prob.study.name}_{prob.name}_{prob.law}.yaml")
+    files = (prob.tunable.write or write_result)(res, out)
+    print(f"{res['algorithm']} on {prob.sc.name} ({prob.sc.duration:g} s), block {prob.tunable.block} "
+          f"law {prob.law}: NFE {res['nfe']}, best J {res['J_search']:.6g} (start {res['J_default']:.6g}), "
+          f"{res['evals_per_s']:.2f} evaluations/s on {res['workers']}")
+    if res["source"] == "start":
+        print("the search did not beat the start gains: they are kept")
     print("gains: " + ", ".join(f"{k}={v:.4g}" for k, v in res["gains"].items()))
-    print(f"parameter file: {p}  (scenario controllers.pitch.params_file, or ros2 run ... --params-file {ros})")
-    print("J history (nfe, best J): " + ", ".join(f"({int(n)}, {f:.4g})" for n, f in res["history"][:: max(1, len(res['history']) // 10)]))
-    cmp = compare_with_seed(sc, res)
+    print("J history (nfe, best J): " + ", ".join(
+        f"({int(n)}, {f:.4g})" for n, f in res["history"][:: max(1, len(res['history']) // 10)]))
     for label, c in cmp.items():
-        print(f"  {label:10s} J {c['J']:.6g}  ||P_g - P_g,opt||_2 {c['pg_err_l2']:.4e}  "
-              f"RMS omega_g err {c['omega_g_rms_err']:.3f} rad/s  gains {c['gains']}")
-    Path(args.out).with_suffix(".json").write_text(json.dumps({**res, "comparison": cmp}, indent=1))
-    _plot_history(res, Path(args.out).with_suffix(".png"))
+        print(f"  {label:6s} " + "  ".join(f"{k} {_fmt(c.get(k))}" for k in prob.study.compare_keys))
+    out.with_suffix(".json").write_text(json.dumps(_plain({**res, "comparison": cmp}), indent=1))
+    _plot_history(res, out.with_suffix(".png"))
+    print("result: " + ", ".join(str(f) for f in files))
     return 0
 
 
-def _plot_history(res: dict, path: Path) -> None:
+def _fmt(v) -> str:
+    return "n/a" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
+
+
+def _plot_history(res: Mapping[str, Any], path: Path) -> None:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -235,9 +446,44 @@ def _plot_history(res: dict, path: Path) -> None:
     h = np.asarray(res["history"])
     if len(h):
         ax.semilogy(h[:, 0], h[:, 1])
+    ax.axhline(res["J_default"], color="k", ls="--", lw=0.8, label="start gains")
     ax.set_xlabel("objective evaluations")
     ax.set_ylabel("best J")
-    ax.set_title(f"{res['algorithm']} tuning {res['controller']}")
+    ax.set_title(f"{res['algorithm']} tuning {res['block']} ({res['law']})")
     ax.grid(True, alpha=0.3)
+    ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=100)
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("tune", help="tune a study's controller block (DWPFA, FA, PSO, GWO, DE) in-process")
+    p.add_argument("scenario", nargs="?", default="tune_region3",
+                   help="scenario to tune on (default tune_region3: 300 s above rated with F5); "
+                        "its diagram's study declares the tunable blocks and the objective")
+    p.add_argument("--block", help="tunable block (default: the study's first: pitch, torque, current, ...)")
+    p.add_argument("--law", help="law of the block (default: the scenario's)")
+    p.add_argument("--controller", choices=("pi", "fopid", "em_fopid"),
+                   help="chapter 4: same as --block pitch --law CONTROLLER")
+    p.add_argument("--algorithm", choices=("dwpfa", "fa", "pso", "gwo", "de"), default="dwpfa")
+    p.add_argument("--nfe", type=int, default=400, help="objective evaluations (exact budget)")
+    p.add_argument("--pop", type=int, default=20, help="population size")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--duration", type=float, help="use only the first DURATION s of the scenario")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="scenario override after the hand reset (as windftc sim --set)")
+    p.add_argument("--ranges", help="named narrowing of the schema's tune bounds (chapter 4: "
+                                    "golden 0.3..0.95 (default) or seed 0..2)")
+    p.add_argument("--k-max", type=float, help="cap every searched upper bound at K_MAX")
+    p.add_argument("--engine", choices=("serial", "threads"), default="threads",
+                   help="evaluate populations serially or on local threads running the "
+                        "compiled fused loop in parallel (default)")
+    p.add_argument("--address", help="evaluate on a Dask scheduler instead (tcp://host:port)")
+    p.add_argument("--workers", type=int, default=2, help="local threads")
+    p.add_argument("--out", help="result file (default tuned/<study>_<block>_<law>.yaml; "
+                                 "chapter 4 writes a pitch_controller.yaml)")
+    p.set_defaults(func=main)
+
+
+__all__ = ["Problem", "Spec", "problem", "search", "evaluate", "hand_scenario", "narrow_bounds",
+           "tunable_of", "write_result", "compare_start", "main", "add_parser"]

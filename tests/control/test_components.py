@@ -7,7 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from windftc.tune import bounds_for
+from windftc.studies.ch4.tune import bounds_for
 from windftc_control.factory import controllers_config, observer_component, pitch_component, \
     torque_component
 from windftc_control.fopid import make_em_fopid, make_fopid

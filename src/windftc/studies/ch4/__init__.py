@@ -17,6 +17,8 @@ from windftc.plots import make_plots, plot_compare
 from windftc.study import Study, Tunable, effective_params, plain
 from windftc.summary import Table, controllers_text, fmt, render, scenario_table
 
+from .tune import run_objective
+
 #: Contract topics a single-run report reads (metrics and plots use no others);
 #: :func:`report_bag` decodes only these.
 REPORT_TOPICS = ("truth", "cmd_pitch", "fdi_flags", "fault_state", "sensors", "estimates",
@@ -201,9 +203,11 @@ def params_snapshot(sc, overrides: Optional[Mapping[str, Mapping[str, Any]]] = N
 
 
 def _pitch_tunable() -> Tunable:
-    from windftc_control.schemas import LAW_GAINS
+    """The pitch laws of Table 4-5, their searched gains, J of Sec. 4.5.2 (:mod:`.tune`)."""
+    from .tune import DIVERGED, KEYS, RANGES, write_params
 
-    return Tunable("pitch_controller", "algorithm", tuple(LAW_GAINS), dict(LAW_GAINS), "controllers.pitch")
+    return Tunable("pitch_controller", "algorithm", tuple(KEYS), dict(KEYS), "controllers.pitch",
+                   record=("truth", "cmd_pitch"), penalty=DIVERGED, ranges=RANGES, write=write_params)
 
 
 def headline(m: Mapping[str, Any]) -> str:
@@ -217,5 +221,6 @@ STUDY = Study(
     metrics=compute_metrics, report=report, compare=compare, params_snapshot=params_snapshot,
     compare_keys=("pg_err_l2", "omega_g_rms_err", "energy_MWh"),
     tunables={"pitch": _pitch_tunable()},
-    objective=None, headline=headline,
+    objective=run_objective,
+    headline=headline,
 )
