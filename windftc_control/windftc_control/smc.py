@@ -109,28 +109,41 @@ M_WV, M_TS = 16, 17
 NM = len(MODEL_SCHEMA)
 assert MODEL_SCHEMA.index("w_v") == M_WV and MODEL_SCHEMA.index("dt") == M_TS
 
+#: Why the DWPFA search ranges (``tune=``) are narrower than the accepted ranges (docs/ch5.md).
+_W_GAIN = ("about 0.1x-10x the default: wider gains give no better J on thesis_ch5 and go unstable "
+           "on the EKF wind estimate (docs/ch5.md, DWPFA tuning)")
+_W_PHI = ("boundary layer of a few mrad/s up to 0.1 rad/s: thinner, sat() is a sgn that chatters at "
+          "100 Hz; wider, the law's error exceeds the 0.015 rad/s bound the objective caps")
+
 SMC_SCHEMA = MODEL_SCHEMA + ParamSchema([
     Param("k", 0.3, "rad/s^2", "switching gain k of ds/dt = -k sat(s/Phi)", low=0.0, high=100.0,
-          tune=(0.01, 5.0)),
-    Param("Phi", 0.02, "rad/s", "boundary layer of sat(s/Phi)", low=1e-6, high=10.0),
+          tune=(0.01, 5.0), tune_why=_W_GAIN),
+    Param("Phi", 0.02, "rad/s", "boundary layer of sat(s/Phi)", low=1e-6, high=10.0,
+          tune=(0.002, 0.1), tune_why=_W_PHI),
 ], name="smc")
 
 SOFTSMC_SCHEMA = MODEL_SCHEMA + ParamSchema([
-    Param("c1", 1.0, "1/s", "linear surface gain c1", low=0.0, high=100.0),
-    Param("c2", 0.5, "rad^(1-r)/s^(1-r)", "terminal surface gain c2", low=0.0, high=100.0),
+    Param("c1", 1.0, "1/s", "linear surface gain c1", low=0.0, high=100.0, tune=(0.05, 5.0),
+          tune_why=_W_GAIN),
+    Param("c2", 0.5, "rad^(1-r)/s^(1-r)", "terminal surface gain c2", low=0.0, high=100.0,
+          tune=(0.0, 2.0), tune_why=_W_GAIN),
     Param("r", 0.6, "1", "terminal exponent r of sig(e)^r", low=0.01, high=0.99),
-    Param("k1", 3.0, "1/s", "linear reaching gain k1", low=0.0, high=1000.0),
-    Param("k2", 0.5, "1", "terminal reaching gain k2", low=0.0, high=1000.0),
+    Param("k1", 3.0, "1/s", "linear reaching gain k1", low=0.0, high=1000.0, tune=(0.2, 10.0),
+          tune_why=_W_GAIN),
+    Param("k2", 0.5, "1", "terminal reaching gain k2", low=0.0, high=1000.0, tune=(0.0, 2.0),
+          tune_why=_W_GAIN),
     Param("rho", 0.5, "1", "reaching exponent rho", low=0.01, high=0.99),
     Param("eps", 1e-3, "rad/s", "regularisation of abs(e)^(r-1)", low=1e-9, high=1.0),
 ], name="softsmc")
 
 FNTSMC_SCHEMA = MODEL_SCHEMA + ParamSchema([
-    Param("phi", 1.0, "1", "surface gain phi of eq. ENERGIES__C1_", low=1e-6, high=100.0),
+    Param("phi", 1.0, "1", "surface gain phi of eq. ENERGIES__C1_", low=1e-6, high=100.0,
+          tune=(0.1, 5.0), tune_why=_W_GAIN),
     Param("gamma", 1.2, "1", "R-L order gamma in (1, 2)", low=1.01, high=1.99, live=False,
           read_only_reason="sets the G-L weight tables"),
     Param("alpha1", 1.0, "1", "alpha1 of e^(l/h)/alpha1", low=1e-6, high=1e6),
-    Param("alpha2", 2.0, "1", "alpha2 of de^(p/q)/alpha2", low=1e-6, high=1e6),
+    Param("alpha2", 2.0, "1", "alpha2 of de^(p/q)/alpha2", low=1e-6, high=1e6, tune=(0.2, 10.0),
+          tune_why=_W_GAIN),
     Param("l", 7.0, "1", "odd integer l", low=1.0, high=99.0, live=False,
           read_only_reason="validated at construction (odd integers)"),
     Param("h", 5.0, "1", "odd integer h (1 < l/h < 2)", low=1.0, high=99.0, live=False,
@@ -139,11 +152,15 @@ FNTSMC_SCHEMA = MODEL_SCHEMA + ParamSchema([
           read_only_reason="validated at construction (odd integers)"),
     Param("q", 7.0, "1", "odd integer q (1 < p/q < l/h)", low=1.0, high=99.0, live=False,
           read_only_reason="validated at construction (odd integers)"),
-    Param("psi", 1.0, "1/s", "proportional reaching gain psi, eq. ENERGIES__C5_", low=0.0, high=1000.0),
-    Param("kappa", 1.0, "1/s", "adaptation rate kappa of D^gamma F_s = kappa abs(S)", low=0.0, high=1000.0),
+    Param("psi", 1.0, "1/s", "proportional reaching gain psi, eq. ENERGIES__C5_", low=0.0, high=1000.0,
+          tune=(0.05, 5.0), tune_why=_W_GAIN),
+    Param("kappa", 1.0, "1/s", "adaptation rate kappa of D^gamma F_s = kappa abs(S)", low=0.0, high=1000.0,
+          tune=(0.0, 5.0), tune_why=_W_GAIN),
     Param("G0", 0.01, "1/s", "initial D^(gamma-1) F_s", low=0.0, high=1000.0),
-    Param("G_max", 1.0, "1/s", "cap of D^(gamma-1) F_s", low=0.0, high=1e4),
-    Param("Phi", 0.02, "rad/s", "boundary layer of sat(S/Phi) replacing sgn(S)", low=1e-9, high=10.0),
+    Param("G_max", 1.0, "1/s", "cap of D^(gamma-1) F_s", low=0.0, high=1e4, tune=(0.01, 3.0),
+          tune_why=_W_GAIN),
+    Param("Phi", 0.02, "rad/s", "boundary layer of sat(S/Phi) replacing sgn(S)", low=1e-9, high=10.0,
+          tune=(0.005, 0.1), tune_why=_W_PHI),
     Param("eps", 0.05, "rad/s^2", "regularisation of abs(de)^(1-p/q)", low=1e-9, high=1.0),
     Param("memory", 2.0, "s", "short-memory window of the G-L/R-L convolution", low=0.01, high=100.0,
           live=False, read_only_reason="sets the G-L weight tables"),

@@ -64,6 +64,8 @@ class Param:
         Why a parameter cannot change live (shown in the descriptor).
     tune : tuple of float, optional
         Search interval of ``windftc tune`` in file units (defaults to the range).
+    tune_why : str
+        Why ``tune`` is narrower than the range (said once, shown by the tuner).
     """
 
     name: str
@@ -79,6 +81,7 @@ class Param:
     live: bool = True
     read_only_reason: str = ""
     tune: Optional[Tuple[float, float]] = None
+    tune_why: str = ""
 
     def __post_init__(self):
         if self.kind not in _KINDS:

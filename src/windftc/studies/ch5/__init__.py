@@ -5,12 +5,17 @@ DWPFA tuning in :mod:`.tune`.
 """
 from __future__ import annotations
 
-from windftc.study import Study
+from windftc.study import Study, Tunable
 from windftc.summary import fmt
 
 from .bench import ch5_bench
 from .metrics import (COMPARE_KEYS, REPORT_TOPICS_CH5, compare_ch5, compute_metrics_ch5, params_snapshot,
                       report_ch5)
+from .tune import DIVERGED, KEYS, RECORD, WINDS, run_objective
+
+#: The region-II torque laws (C4), J summed over the measured and the estimated wind (:mod:`.tune`).
+TORQUE = Tunable("torque_controller", "algorithm", tuple(KEYS), dict(KEYS), "controllers.torque",
+                 record=RECORD, variants=WINDS, penalty=DIVERGED)
 
 def headline(m) -> str:
     """The line ``windftc report`` prints."""
@@ -22,4 +27,5 @@ STUDY = Study(
     name="ch5", diagrams=("ch5",), report_topics=REPORT_TOPICS_CH5,
     metrics=compute_metrics_ch5, report=report_ch5, compare=compare_ch5,
     params_snapshot=params_snapshot, compare_keys=COMPARE_KEYS, headline=headline, bench=ch5_bench,
+    tunables={"torque": TORQUE}, objective=run_objective,
 )
