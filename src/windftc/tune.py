@@ -189,15 +189,25 @@ def evaluate(spec: Spec, x: Sequence[float]) -> Tuple[float, Dict[str, Any]]:
             sig = loop.run(over)
         except (ValueError, ZeroDivisionError, FloatingPointError):
             return t.penalty, {}
-        run = Run("tune", Path("."), sig, sc.to_dict(), params,
-                  {"mode": "tune", "block": t.block, "law": spec.law, "variant": vname})
-        out = obj(run)
-        j, d = out if isinstance(out, tuple) else (out, {})
-        if not math.isfinite(j):
-            return t.penalty, {}
-        total += float(j)
+        j, d = score(spec, sig, vname)
+        total += j
         details.update({(f"{k}_{vname}" if vname else k): v for k, v in (d or {}).items()})
     return total, details
+
+
+def score(spec: Spec, sig, variant: str = "") -> Tuple[float, Dict[str, Any]]:
+    """The objective of one finished run's recorded signals (``penalty`` if not finite)."""
+    from .bag import Run
+
+    sc, st, t = _objects(spec)
+    obj = t.objective or st.objective
+    run = Run("tune", Path("."), sig, sc.to_dict(), _params(spec),
+              {"mode": "tune", "block": t.block, "law": spec.law, "variant": variant})
+    out = obj(run)
+    j, d = out if isinstance(out, tuple) else (out, {})
+    if not math.isfinite(j):
+        return t.penalty, {}
+    return float(j), dict(d or {})
 
 
 def _evaluate(task) -> float:
@@ -237,6 +247,7 @@ class Problem:
     bounds: Dict[str, Tuple[float, float]]
     start: Dict[str, float]
     fixed: Dict[str, Dict[str, Any]] = field(default_factory=dict)
+    sets: Tuple[str, ...] = ()
 
     @property
     def names(self) -> Tuple[str, ...]:
@@ -258,6 +269,14 @@ class Problem:
 
     def evaluate(self, x: Sequence[float]) -> Tuple[float, Dict[str, Any]]:
         return evaluate(self.spec, x)
+
+    def score(self, sig, variant: str = "") -> Tuple[float, Dict[str, Any]]:
+        """The objective of recorded signals (e.g. of ``ClosedLoop(sc, record).run(overrides(x))``)."""
+        return score(self.spec, sig, variant)
+
+    @property
+    def record(self) -> Tuple[str, ...]:
+        return _record(self.spec)
 
     def evaluate_gains(self, gains: Mapping[str, float]) -> Tuple[float, Dict[str, Any]]:
         """J of a gain mapping (missing names: the start values)."""
@@ -312,7 +331,7 @@ def problem(scenario, block: Optional[str] = None, law: Optional[str] = None, *,
     bounds = narrow_bounds(comp.SCHEMA.bounds(names), t.ranges.get(ranges, {}) if ranges else {}, k_max)
     vals = block_values(comp)
     start = {n: float(vals[n]) for n in names}
-    return Problem(spec, sc, st, name, t, law, bounds, start, fixed)
+    return Problem(spec, sc, st, name, t, law, bounds, start, fixed, tuple(sets))
 
 
 # ---------------------------------------------------------------- search
@@ -361,7 +380,7 @@ def search(prob: Problem, algorithm: str = "dwpfa", nfe: int = 200, pop: int = 2
             "gains": gains, "J": j, "details": _plain(d), "source": source,
             "J_search": float(j1), "search_gains": best,
             "default_gains": dict(prob.start), "J_default": float(j0), "default_details": _plain(d0),
-            "fixed": {k: dict(v) for k, v in prob.fixed.items()},
+            "fixed": {k: dict(v) for k, v in prob.fixed.items()}, "sets": list(prob.sets),
             "ranges": {n: list(prob.bounds[n]) for n in names}, "keys": list(names),
             "bounds": b.tolist(), "history": [[int(h[0]), float(h[1])] for h in res.history]}
 

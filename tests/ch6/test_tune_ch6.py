@@ -1,4 +1,5 @@
-"""DWPFA tuning of the chapter-6 controllers (windftc.studies.ch6.tune): objective, tiny run, recorded gains."""
+"""DWPFA tuning of the chapter-6 controllers (the generic windftc.tune on the ch6 study's tunables and
+objective, windftc.studies.ch6.tune): objective, tiny run, recorded gains."""
 from __future__ import annotations
 
 import math
@@ -7,8 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from windftc.studies.ch6.tune import (DIVERGED, SPACES, Objective, load_tuned, main, space, tune,
-                              tuned_overrides)
+from windftc.campaign import ClosedLoop
+from windftc.studies.ch6.tune import DIVERGED, SPACES, load_tuned, main, space, tune, tuned_overrides
+from windftc.tune import problem
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -21,9 +23,7 @@ KEYS = {"loop", "kind", "block", "scenario", "duration", "algorithm", "nfe", "po
 
 @pytest.fixture(scope="module")
 def short_obj():
-    o = Objective(SHORT, "current", "ftsmc", workers=1)
-    yield o
-    o.close()
+    return problem(SHORT, "current", "ftsmc")
 
 
 def test_search_spaces_fix_normalisations_and_fsmc_structure():
@@ -43,17 +43,17 @@ def test_search_spaces_fix_normalisations_and_fsmc_structure():
 
 def test_defaults_and_objective_parts(short_obj):
     o = short_obj
-    assert o.defaults == {"kappa_b": 0.3, "inv_beta": 1e-5, "eta_a": 2e4, "eta_b": 1000.0, "phi": 20.0}
-    j, d = o.evaluate([o.defaults[n] for n in o.names])
+    assert o.start == {"kappa_b": 0.3, "inv_beta": 1e-5, "eta_a": 2e4, "eta_b": 1000.0, "phi": 20.0}
+    j, d = o.evaluate([o.start[n] for n in o.names])
     assert 0.0 < j < 10.0
     assert d["missed_windows"] == 0 and d["false_alarm_episodes"] == 0 and d["saturated"] == 0.0
     assert j == pytest.approx(d["qs_rms"] / 100 + d["ps_rms"] / 5000 + 0.1 * d["chatter_v"] / 10)
-    assert o.evaluate([o.defaults[n] for n in o.names])[0] == j  # deterministic
+    assert o.evaluate([o.start[n] for n in o.names])[0] == j  # deterministic
 
 
 def test_non_finite_and_rejected_gain_sets_score_1e3(short_obj):
     o = short_obj
-    x = dict(o.defaults)
+    x = dict(o.start)
     assert o.evaluate([x[n] if n != "kappa_b" else 1e308 for n in o.names])[0] == DIVERGED  # NaN run
     assert o.evaluate([np.nan] * len(o.names))[0] == DIVERGED
     assert o.evaluate([x[n] if n != "eta_b" else -5.0 for n in o.names])[0] == DIVERGED  # schema rejects
@@ -64,7 +64,8 @@ def test_non_finite_and_rejected_gain_sets_score_1e3(short_obj):
 
 
 def test_scoring_rejects_non_finite_signals(short_obj):
-    sig = short_obj.loops[0].run(short_obj.overrides([short_obj.defaults[n] for n in short_obj.names]))
+    o = short_obj
+    sig = ClosedLoop(o.sc, record=o.record).run(o.overrides([o.start[n] for n in o.names]))
     assert short_obj.score(sig)[0] < 10.0
     sig["dfig_raw"].values[100, 0] = np.nan
     assert short_obj.score(sig) == (DIVERGED, {})
@@ -98,13 +99,10 @@ def test_recorded_tuned_gains_reproduce_and_beat_the_hand_gains(key):
     for n, v in r["gains"].items():
         lo, hi = r["ranges"][n]
         assert lo <= v <= hi
-    o = Objective(r["scenario"], r["loop"], r["kind"], workers=1, duration=r["duration"], fixed=r["fixed"])
-    try:
-        assert o.defaults == pytest.approx(r["default_gains"])
-        j0, _ = o.evaluate([r["default_gains"][n] for n in o.names])
-        j1, d1 = o.evaluate([r["gains"][n] for n in o.names])
-    finally:
-        o.close()
+    o = problem(r["scenario"], r["loop"], r["kind"], duration=r["duration"], fixed=r["fixed"])
+    assert o.start == pytest.approx(r["default_gains"])
+    j0, _ = o.evaluate([r["default_gains"][n] for n in o.names])
+    j1, d1 = o.evaluate([r["gains"][n] for n in o.names])
     assert j0 == pytest.approx(r["J_default"], rel=1e-6)
     assert j1 == pytest.approx(r["J"], rel=1e-6)
     assert j1 <= j0

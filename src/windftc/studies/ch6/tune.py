@@ -1,10 +1,19 @@
-r"""DWPFA tuning of the chapter-6 DFIG controllers (FTSMC/FSMC current loop, FTSMC speed loop).
+r"""Chapter 6's tuning objective: the DFIG controllers (FTSMC/FSMC current loop, FTSMC speed loop).
+
+Tuned with the generic command (:mod:`windftc.tune`)::
+
+    windftc tune thesis_ch6_ase --block current --law ftsmc --nfe 200 --pop 20 --seed 0 --workers 1 \
+        --out windftc_control/config/tuned_ch6_ftsmc.yaml
+    windftc tune thesis_ch6_ase --block current --law fsmc --nfe 200 --pop 20 --seed 0 --workers 1 \
+        --out windftc_control/config/tuned_ch6_fsmc.yaml
+    windftc tune thesis_ch6_ase --block speed --nfe 200 --pop 20 --seed 0 --workers 1 \
+        --set controllers.current.gains.ftsmc=tuned_ch6_ftsmc.yaml --out windftc_control/config/tuned_ch6_speed.yaml
+    python -m windftc.studies.ch6.tune --compare windftc_control/config/tuned_ch6_*.yaml   # hand vs tuned, full runs
 
 Each evaluation is one complete fused-loop run of the fault scenario (default
 ``thesis_ch6_ase``: sec. 6.4, 50 s at 5 kHz, d = 50 % f + 50 % h u, the three
 F3 windows on, ~1.1 s per run in-process) with the tuned block rebuilt from the
-candidate (:class:`windftc.campaign.ClosedLoop`), on ``--workers`` threads
-(the fused loop is ``nogil``).  The metrics are those of the report
+candidate.  The metrics are those of the report
 (:func:`windftc.studies.ch6.metrics.compute_metrics_ch6`, full rate, first 0.5 s
 skipped).  ``thesis_ch6_smo`` (sec. 6.5, 200 s, other windows and fault
 kinds) is not used by the tuner: it is the held-out check (``--compare``).
@@ -12,12 +21,12 @@ kinds) is not used by the tuner: it is the held-out check (``--compare``).
 Objective (lower is better; 1e3 for a non-finite run or a rejected gain set, and
 J is capped at 1e3 so that no finite run scores worse than a diverged one)::
 
-    current loop (--loop current, FTSMC or FSMC):
+    current loop (--block current, FTSMC or FSMC):
       J = RMS(Q_s)/100 var + RMS(P_s - P_s,ref)/5 kW
           + 0.1 [RMS(dv_dr) + RMS(dv_qr)]/10 V   (dv: sample-to-sample rotor voltage, chattering)
           + 10 (fraction of samples with |v_dr| or |v_qr| at u_max)
           + FDI
-    speed loop (--loop speed, FTSMC eqs. 6-35..6-37):
+    speed loop (--block speed, FTSMC eqs. 6-35..6-37):
       J = RMS(omega_r - omega_ref)/0.01 rad/s + RMS(P_s - P_s,ref)/5 kW
           + 0.1 RMS(dT_em,ref)/100 N m            (dT: per 100 Hz speed sample, chattering)
           + 10 (fraction of samples with |T_em,ref| at t_max)
@@ -33,32 +42,31 @@ isolation of the F3 windows).  The scales (100 var, 5 kW, 0.01 rad/s) are
 round numbers near the hand-tuned FTSMC levels, so each tracking term counts
 about 1 at the hand gains.
 
-FTSMC and FSMC are tuned with the same objective, scenario, budget and seed,
-and share the search range of every gain they share, so the comparison is
-fair.  The speed loop is tuned in cascade, with the current controller given
-by ``--current-gains`` (a ``tuned_ch6_*.yaml`` of the current loop).  Every
-controller gain not tuned or given is the hand gain (:func:`hand_scenario`:
-schema defaults, FSMC preset), whatever the scenario file ships, so a
-recorded ``J_default`` is always the hand gains' J.  The only random stream
-is DWPFA's (``--seed``): wind file and plant are deterministic.
+Search ranges: the ``Param.tune`` bounds of :mod:`windftc_control.dfig_control`
+(each with its reason, ``Param.tune_why``; :data:`SPACES` lists them).  FTSMC
+and FSMC share one schema, so every gain they share has one range, and are
+tuned with the same objective, scenario, budget and seed: the comparison is
+fair.  Fixed, not tuned: kappa_a = kappa_5 = 1 (the law is invariant to
+scaling S with phi, so the surface weight of e is a normalisation), gamma =
+0.9 and p/q = 5/3 (structural: the G-L weights and the odd-integer
+exponents), u_max, t_max (hardware limits); FSMC keeps its defining
+1/beta = 0 and phi = 0 (pure sgn, no terminal term).  The speed loop is tuned
+in cascade, with the current controller held at a tuned set.  Every
+controller gain not tuned or given is the hand gain (the generic tuner drops
+the tunable sections' ``gains``: schema defaults, FSMC preset), whatever the
+scenario file ships, so a recorded ``J_default`` is always the hand gains' J.
+The only random stream is DWPFA's (``--seed``): wind file and plant are
+deterministic.
 
-Usage::
-
-    python -m windftc.studies.ch6.tune --loop current --kind ftsmc --nfe 200 --pop 20 --seed 0 --workers 1 \
-        --out windftc_control/config/tuned_ch6_ftsmc.yaml
-    python -m windftc.studies.ch6.tune --loop current --kind fsmc --nfe 200 --pop 20 --seed 0 --workers 1 \
-        --out windftc_control/config/tuned_ch6_fsmc.yaml
-    python -m windftc.studies.ch6.tune --loop speed --nfe 200 --pop 20 --seed 0 --workers 1 \
-        --current-gains windftc_control/config/tuned_ch6_ftsmc.yaml --out windftc_control/config/tuned_ch6_speed.yaml
-    python -m windftc.studies.ch6.tune --compare windftc_control/config/tuned_ch6_*.yaml   # hand vs tuned, full runs
+``python -m windftc.studies.ch6.tune --loop L --kind K [...]`` is kept as a
+thin wrapper of ``windftc tune SCENARIO --block L --law K [...]``
+(``--current-gains FILE``: the current loop held fixed), plus ``--compare``.
 """
 from __future__ import annotations
 
 import argparse
 import math
-import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
@@ -76,34 +84,24 @@ Q_SCALE, P_SCALE, W_SCALE = 100.0, 5000.0, 0.01        # var, W, rad/s
 DV_SCALE, DT_SCALE, W_CHATTER = 10.0, 100.0, 0.1        # V per sample, N m per speed sample
 RESIDUAL_MARGIN = 0.6                                    # fault-free residual < 60 % of T
 
-# Search spaces (name, low, high, reason).  The schemas (windftc_control.dfig_control)
-# only give [0, inf] for these gains, so the ranges are explicit here.  Fixed, not
-# tuned: kappa_a = kappa_5 = 1 (the law is invariant to scaling S with phi, so the
-# surface weight of e is a normalisation), gamma = 0.9 and p/q = 5/3 (structural:
-# the G-L weights and the odd-integer exponents), u_max, t_max (hardware limits);
-# FSMC keeps its defining 1/beta = 0 and phi = 0 (pure sgn, no terminal term).
-_KB = ("kappa_b", 0.0, 1.5, "D^gamma e acts as a gain kappa_b dt^-gamma per sample: kappa_b = 5 "
-       "destabilises at 5 kHz, ~1.5 is the edge (docs/ch6.md)")
-_EA = ("eta_a", 0.0, 1.0e5, "switching gain; 1e5 A/s = 20 A of current per sample of switching")
-_EB = ("eta_b", 100.0, 3000.0, "reaching pole; 3000 1/s x 1.5 (d) x dt = 0.9 stays inside the "
-       "discrete stability limit, 100 1/s = 10 ms pole")
-SPACES: Dict[Tuple[str, str], Tuple[Tuple[str, float, float, str], ...]] = {
-    ("current", "ftsmc"): (
-        _KB,
-        ("inv_beta", 0.0, 1.0e-4, "terminal term; 10x the hand value already saturates u_max at "
-                                  "the 650 A steps"),
-        _EA, _EB,
-        ("phi", 0.5, 100.0, "boundary layer 0.5-100 A (below 0.5 A it is the pure sgn of the FSMC)"),
-    ),
-    ("current", "fsmc"): (_KB, _EA, _EB),
-    ("speed", "ftsmc"): (
-        ("kappa_6", 0.0, 1.0, "same dt^-gamma argument at 100 Hz (kappa_6 dt^-gamma = 63 kappa_6 1/s)"),
-        ("inv_beta", 0.0, 0.1, "terminal term, 10x the hand value"),
-        ("eta_5", 0.0, 5.0, "switching gain, 10x the hand value (0.05 rad/s per speed sample)"),
-        ("eta_6", 1.0, 40.0, "speed pole 1-40 1/s (x dt = 0.4 at 100 Hz; the mechanics are seconds)"),
-        ("phi", 0.005, 0.5, "boundary layer 0.005-0.5 rad/s (hand 0.05)"),
-    ),
+#: The searched gains per (loop, law); their ranges are the schemas' Param.tune.
+KEYS: Dict[Tuple[str, str], Tuple[str, ...]] = {
+    ("current", "ftsmc"): ("kappa_b", "inv_beta", "eta_a", "eta_b", "phi"),
+    ("current", "fsmc"): ("kappa_b", "eta_a", "eta_b"),
+    ("speed", "ftsmc"): ("kappa_6", "inv_beta", "eta_5", "eta_6", "phi"),
 }
+
+
+def _spaces() -> Dict[Tuple[str, str], Tuple[Tuple[str, float, float, str], ...]]:
+    from windftc_control.dfig_control import CURRENT_SCHEMA, SPEED_SCHEMA
+
+    schema = {"current": CURRENT_SCHEMA, "speed": SPEED_SCHEMA}
+    return {(loop, kind): tuple((n, *schema[loop][n].bounds(), schema[loop][n].tune_why) for n in names)
+            for (loop, kind), names in KEYS.items()}
+
+
+#: ``(name, low, high, reason)`` per (loop, law), read from the schemas (one declaration each).
+SPACES = _spaces()
 
 
 def space(loop: str, kind: str) -> Tuple[Tuple[str, float, float, str], ...]:
@@ -117,10 +115,10 @@ def space(loop: str, kind: str) -> Tuple[Tuple[str, float, float, str], ...]:
 def hand_scenario(sc):
     """``sc`` with the hand gains on the ch6 controllers (schema defaults, FSMC preset).
 
-    The tuner and the "hand" rows of ``--compare`` start from these, whatever
-    gains the scenario file ships (the shipped scenarios carry the tuned ones),
-    so a recorded ``J_default`` stays the hand gains' J.  The observer section
-    is kept.
+    The "hand" rows of ``--compare`` start from these, whatever gains the
+    scenario file ships (the shipped scenarios carry the tuned ones); the
+    tuner's own hand reset (:func:`windftc.tune.hand_scenario`) is the same.
+    The observer section is kept.
     """
     ctl = {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in dict(sc.controllers).items()}
     ctl["current"] = {"kind": str((ctl.get("current") or {}).get("kind", "ftsmc"))}
@@ -144,143 +142,66 @@ def tuned_overrides(results: Sequence[Mapping[str, Any]]) -> Dict[str, Dict[str,
     return over
 
 
-class Objective:
-    """J of a gain vector on the fault scenario (module docstring).
+def run_objective(run) -> Tuple[float, Dict[str, float]]:
+    """J and its parts of one finished run (module docstring); the tuned block is ``run.meta['block']``."""
+    from .metrics import compute_metrics_ch6
 
-    Parameters
-    ----------
-    scenario : scenario name or path (``thesis_ch6_ase``)
-    loop, kind : ``current`` + ``ftsmc``/``fsmc``, or ``speed`` + ``ftsmc``
-    workers : threads, each with its own ClosedLoop
-    duration : simulated seconds (None: the scenario's; windows past it are dropped)
-    fixed : ClosedLoop overrides held fixed (e.g. the tuned current loop while tuning the speed loop)
-    """
-
-    def __init__(self, scenario: str = "thesis_ch6_ase", loop: str = "current", kind: str = "ftsmc",
-                 workers: int = 1, duration: Optional[float] = None,
-                 fixed: Optional[Mapping[str, Mapping[str, Any]]] = None):
-        from windftc_faults.scenario import load_scenario
-
-        from windftc.campaign import ClosedLoop
-        from .metrics import params_snapshot
-
-        sp = space(loop, kind)
-        sc = hand_scenario(load_scenario(scenario))
-        if duration:
-            sc = sc.with_overrides(duration=float(duration))
-        self.sc, self.loop, self.kind = sc, loop, kind
-        self.names = [n for n, *_ in sp]
-        self.bounds = np.array([[lo, hi] for _, lo, hi, _ in sp])
-        self.fixed = {k: dict(v) for k, v in (fixed or {}).items()}
-        if loop == "current":
-            self.fixed[CURRENT_BLOCK] = {**self.fixed.get(CURRENT_BLOCK, {}), "kind": kind}
-        self.block = CURRENT_BLOCK if loop == "current" else SPEED_BLOCK
-        self.loops = [ClosedLoop(sc, record=RECORD) for _ in range(max(1, int(workers)))]
-        self._free = list(self.loops)
-        self._lock = threading.Lock()
-        self.pool = ThreadPoolExecutor(max_workers=len(self.loops))
-        self._sc_dict = sc.to_dict()
-        self._params = params_snapshot(sc, self.fixed)
-        eff = self._params["effective"]
-        self.u_max = float(eff[CURRENT_BLOCK]["u_max"])
-        self.t_max = float(eff[SPEED_BLOCK]["t_max"])
-        self.threshold = float(eff["dfig_current_observer"]["threshold"])
-        self.defaults = {n: float(eff[self.block][n]) for n in self.names}
-        self.nfe = 0
-
-    def gains(self, x: Sequence[float]) -> Dict[str, float]:
-        return {n: float(v) for n, v in zip(self.names, x)}
-
-    def overrides(self, x: Sequence[float]) -> Dict[str, Dict[str, Any]]:
-        over = {k: dict(v) for k, v in self.fixed.items()}
-        over[self.block] = {**over.get(self.block, {}), **self.gains(x)}
-        return over
-
-    def evaluate(self, x: Sequence[float]) -> Tuple[float, Dict[str, float]]:
-        with self._lock:
-            loop = self._free.pop()
-        try:
-            if not np.all(np.isfinite(np.asarray(x, dtype=float))):
-                return DIVERGED, {}
-            try:
-                sig = loop.run(self.overrides(x))
-            except (ValueError, ZeroDivisionError, FloatingPointError):
-                return DIVERGED, {}
-            return self.score(sig)
-        finally:
-            with self._lock:
-                self._free.append(loop)
-
-    def score(self, sig) -> Tuple[float, Dict[str, float]]:
-        """J and its parts from the recorded signals of one run."""
-        from windftc.bag import Run
-        from .metrics import compute_metrics_ch6
-
-        vr, cref = sig["dfig_rotor_voltage"], sig["dfig_current_ref"]
-        for k in RECORD:
-            if not np.all(np.isfinite(sig[k].values)):
-                return DIVERGED, {}
-        run = Run("tune", Path("."), sig, self._sc_dict, self._params, {})
-        m = compute_metrics_ch6(run)
-        keep = vr.t >= m["settle_s"]
-        v = vr.values[keep][:, :2]
-        d = {k: float(m[k]) for k in ("qs_rms", "ps_rms", "speed_err_rms", "est_err_rms_dr", "est_err_rms_qr",
-                                      "residual_max_healthy") if m.get(k) is not None}
-        d["missed_windows"] = int(m["missed_windows"])
-        d["false_alarm_episodes"] = int(m["false_alarm_episodes"])
-        fdi = 10.0 * (d["missed_windows"] + d["false_alarm_episodes"])
-        fdi += 10.0 * max(0.0, d.get("residual_max_healthy", 0.0) / (RESIDUAL_MARGIN * self.threshold) - 1.0)
-        if self.loop == "current":
-            dv = np.diff(v, axis=0)
-            d["chatter_v"] = float(np.sqrt(np.mean(dv[:, 0] ** 2)) + np.sqrt(np.mean(dv[:, 1] ** 2)))
-            d["saturated"] = float(np.mean(np.any(np.abs(v) >= self.u_max * (1 - 1e-9), axis=1)))
-            j = (d["qs_rms"] / Q_SCALE + d["ps_rms"] / P_SCALE + W_CHATTER * d["chatter_v"] / DV_SCALE
-                 + 10.0 * d["saturated"] + fdi)
-        else:
-            tem = cref["t_em_ref"][keep]
-            n_sp = max(1, int(round(float(self._params["effective"][SPEED_BLOCK]["dt"]) / float(self.sc.dt))))
-            ts = tem[::n_sp]
-            d["chatter_t"] = float(np.sqrt(np.mean(np.diff(ts) ** 2))) if ts.size > 1 else 0.0
-            d["saturated"] = float(np.mean(np.abs(tem) >= self.t_max * (1 - 1e-9)))
-            j = (d["speed_err_rms"] / W_SCALE + d["ps_rms"] / P_SCALE + W_CHATTER * d["chatter_t"] / DT_SCALE
-                 + 10.0 * d["saturated"] + fdi)
-        if not math.isfinite(j):
+    sig = run.signals
+    vr, cref = sig["dfig_rotor_voltage"], sig["dfig_current_ref"]
+    for k in RECORD:
+        if not np.all(np.isfinite(sig[k].values)):
             return DIVERGED, {}
-        return min(float(j), DIVERGED), d
+    eff = run.params["effective"]
+    u_max = float(eff[CURRENT_BLOCK]["u_max"])
+    t_max = float(eff[SPEED_BLOCK]["t_max"])
+    threshold = float(eff["dfig_current_observer"]["threshold"])
+    m = compute_metrics_ch6(run)
+    keep = vr.t >= m["settle_s"]
+    v = vr.values[keep][:, :2]
+    d = {k: float(m[k]) for k in ("qs_rms", "ps_rms", "speed_err_rms", "est_err_rms_dr", "est_err_rms_qr",
+                                  "residual_max_healthy") if m.get(k) is not None}
+    d["missed_windows"] = int(m["missed_windows"])
+    d["false_alarm_episodes"] = int(m["false_alarm_episodes"])
+    fdi = 10.0 * (d["missed_windows"] + d["false_alarm_episodes"])
+    fdi += 10.0 * max(0.0, d.get("residual_max_healthy", 0.0) / (RESIDUAL_MARGIN * threshold) - 1.0)
+    if (run.meta or {}).get("block", CURRENT_BLOCK) == CURRENT_BLOCK:
+        dv = np.diff(v, axis=0)
+        d["chatter_v"] = float(np.sqrt(np.mean(dv[:, 0] ** 2)) + np.sqrt(np.mean(dv[:, 1] ** 2)))
+        d["saturated"] = float(np.mean(np.any(np.abs(v) >= u_max * (1 - 1e-9), axis=1)))
+        j = (d["qs_rms"] / Q_SCALE + d["ps_rms"] / P_SCALE + W_CHATTER * d["chatter_v"] / DV_SCALE
+             + 10.0 * d["saturated"] + fdi)
+    else:
+        tem = cref["t_em_ref"][keep]
+        n_sp = max(1, int(round(float(eff[SPEED_BLOCK]["dt"]) / float(run.scenario["dt"]))))
+        ts = tem[::n_sp]
+        d["chatter_t"] = float(np.sqrt(np.mean(np.diff(ts) ** 2))) if ts.size > 1 else 0.0
+        d["saturated"] = float(np.mean(np.abs(tem) >= t_max * (1 - 1e-9)))
+        j = (d["speed_err_rms"] / W_SCALE + d["ps_rms"] / P_SCALE + W_CHATTER * d["chatter_t"] / DT_SCALE
+             + 10.0 * d["saturated"] + fdi)
+    if not math.isfinite(j):
+        return DIVERGED, {}
+    return min(float(j), DIVERGED), d
 
-    def batch(self, xs: np.ndarray) -> np.ndarray:
-        self.nfe += len(xs)
-        return np.array([f for f, _ in self.pool.map(self.evaluate, list(xs))])
 
-    def close(self) -> None:
-        self.pool.shutdown()
+def write_tuned(result: Mapping[str, Any], path) -> List[Path]:
+    """The ``tuned_ch6_*.yaml`` record: the generic result plus ``loop`` and ``kind``."""
+    from windftc.tune import write_result
+
+    return write_result({"loop": result["tunable"], "kind": result["law"], **result}, path)
 
 
 def tune(loop: str = "current", kind: str = "ftsmc", nfe: int = 150, pop: int = 20, seed: int = 0,
          workers: int = 1, scenario: str = "thesis_ch6_ase", duration: Optional[float] = None,
          n_subgroups: int = 4, fixed: Optional[Mapping[str, Mapping[str, Any]]] = None) -> dict:
-    """Run DWPFA on :class:`Objective`; the result record written to ``tuned_ch6_*.yaml``."""
-    from windftc_control.tuning.firefly import DWPFA
+    """The generic tuner (:func:`windftc.tune.search`, DWPFA) on ``loop``/``kind``; the record
+    written to ``tuned_ch6_*.yaml``."""
+    from windftc.campaign import Pool
+    from windftc.tune import problem, search
 
-    obj = Objective(scenario, loop, kind, workers, duration, fixed)
-    try:
-        f0, d0 = obj.evaluate([obj.defaults[n] for n in obj.names])
-        t0 = time.perf_counter()
-        opt = DWPFA(obj.bounds, pop_size=pop, max_nfe=nfe, seed=seed, n_subgroups=n_subgroups)
-        res = opt.minimize(obj.batch)
-        wall = time.perf_counter() - t0
-        f1, d1 = obj.evaluate(res.x_best)
-    finally:
-        obj.close()
-    fixed_out = {k: dict(v) for k, v in obj.fixed.items()}
-    return {"loop": loop, "kind": kind, "block": obj.block, "scenario": obj.sc.name,
-            "duration": float(obj.sc.duration), "algorithm": "dwpfa", "nfe": int(res.nfe), "pop": pop,
-            "n_subgroups": n_subgroups, "seed": seed, "workers": workers, "wall_s": round(wall, 1),
-            "gains": obj.gains(res.x_best), "J": float(f1), "details": d1,
-            "default_gains": dict(obj.defaults), "J_default": float(f0), "default_details": d0,
-            "fixed": fixed_out,
-            "ranges": {n: [lo, hi] for n, lo, hi, _ in space(loop, kind)},
-            "history": [[int(n), float(f)] for n, f in res.history]}
+    prob = problem(scenario, loop, kind, duration=duration, fixed=fixed)
+    with Pool(workers) as eng:
+        r = search(prob, "dwpfa", nfe, pop, seed, eng, n_subgroups=n_subgroups)
+    return {"loop": loop, "kind": kind, "n_subgroups": n_subgroups, **r}
 
 
 # ---------------------------------------------------------------- full-scenario comparison
@@ -370,21 +291,18 @@ def format_compare(rows: Sequence[Mapping[str, Any]]) -> str:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m windftc.studies.ch6.tune", description=__doc__.splitlines()[0])
+    """``--compare``, or ``windftc tune SCENARIO --block LOOP --law KIND`` under the old option names."""
+    ap = argparse.ArgumentParser(prog="python -m windftc.studies.ch6.tune",
+                                 description="windftc tune for the chapter-6 loops, and --compare")
     ap.add_argument("--loop", choices=("current", "speed"), default="current")
     ap.add_argument("--kind", choices=("ftsmc", "fsmc"), default="ftsmc",
                     help="current law (the speed loop is FTSMC only)")
     ap.add_argument("--scenario", default="thesis_ch6_ase")
-    ap.add_argument("--nfe", type=int, default=150)
-    ap.add_argument("--pop", type=int, default=20)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--workers", type=int, default=1)
-    ap.add_argument("--duration", type=float, help="simulated seconds per evaluation (default: the scenario's)")
     ap.add_argument("--current-gains", help="tuned_ch6 current-loop result held fixed (speed-loop tuning)")
-    ap.add_argument("--out", help="YAML file for the result")
     ap.add_argument("--compare", nargs="+", metavar="TUNED_YAML",
                     help="instead of tuning: hand vs tuned gains on the full ch6 scenarios")
-    a = ap.parse_args(argv)
+    ap.add_argument("--out", help="result file")
+    a, rest = ap.parse_known_args(argv)
     if a.compare:
         rows = compare([load_tuned(p) for p in a.compare])
         print(format_compare(rows))
@@ -393,14 +311,16 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 0
     if a.loop == "speed" and a.kind != "ftsmc":
         ap.error("the speed loop is FTSMC only (--kind ftsmc)")
-    fixed = tuned_overrides([load_tuned(a.current_gains)]) if a.current_gains else None
-    r = tune(a.loop, a.kind, a.nfe, a.pop, a.seed, a.workers, a.scenario, a.duration, fixed=fixed)
-    if a.current_gains:
-        r["current_gains_file"] = str(a.current_gains)
-    from windftc.studies.ch5.tune import emit_result
+    from windftc.cli import main as cli_main
 
-    emit_result(r, a.out)
-    return 0
+    cmd = ["tune", a.scenario, "--block", a.loop, "--law", a.kind, "--algorithm", "dwpfa", *rest]
+    if a.out:
+        cmd += ["--out", a.out]
+    if a.current_gains:
+        r = load_tuned(a.current_gains)
+        cmd += ["--set", f"controllers.current.kind={r['kind']}",
+                "--set", f"controllers.current.gains={{{r['kind']}: {Path(a.current_gains).resolve()}}}"]
+    return cli_main(cmd)
 
 
 if __name__ == "__main__":  # pragma: no cover
