@@ -9,10 +9,13 @@ keeps every core busy with no process start-up or pickling; the same tasks
 can go to a Dask cluster instead (``--address``), each worker building its
 own ClosedLoops.
 
-``windftc campaign`` crosses wind seeds x fault severities x controllers,
-computes the report's metrics of every run in memory, and prints each
-metric's mean and 95 % confidence interval (Student t over the seeds) per
-(controller, severity), with a plot.  This goes beyond the thesis' single
+``windftc campaign`` crosses wind seeds x fault severities x the laws of one
+tunable block of the scenario's study (``--block``, ``--laws``; chapter 4's
+pitch laws by default on its scenarios, ``--block current --laws ftsmc,fsmc``
+on chapter 6's), computes the study's metrics of every run in memory, and
+prints the mean and 95 % confidence interval (Student t over the seeds) of
+each of the study's compare keys (plus the detection rates where the study
+reports fault detection) per (law, severity), with a plot.  This goes beyond the thesis' single
 runs: a controller ranking that holds over seeds, not one wind realisation.
 """
 from __future__ import annotations
@@ -150,7 +153,7 @@ def mean_ci95(x: Sequence[float]) -> Tuple[float, float, float]:
 
 @dataclass(frozen=True)
 class Case:
-    controller: str
+    controller: str                        # the law of the campaign's block
     seed: int
     severity: Optional[Tuple[str, float]]  # (fault id, severity) or None
 
@@ -180,22 +183,32 @@ def wind_for_seed(wind: Mapping[str, Any], seed: int) -> Dict[str, Any]:
     return w
 
 
-def _case_scenario(base: Scenario, case: Case) -> Scenario:
+def _case_scenario(base: Scenario, case: Case, block: Optional[str] = None) -> Scenario:
+    """The case's scenario: seed (wind and noise), fault severity, the block's law (its selection)."""
     from windftc_faults.scenario import apply_text_overrides
+
+    from .tune import _section, tunable_of
+    from .study import study_of_scenario
 
     sc = base.with_overrides(seed=case.seed, wind=wind_for_seed(base.wind, case.seed))
     if case.severity is not None:
         fid, sev = case.severity
         sc = apply_text_overrides(sc, [f"{fid}.severity={sev}"])
+    _, t = tunable_of(study_of_scenario(sc), block)
+    if case.controller not in t.laws:
+        raise ValueError(f"{t.block}: unknown law {case.controller!r} (have {', '.join(t.laws)})")
+    if not t.selection:
+        return sc
     ctl = copy.deepcopy(dict(sc.controllers))
-    ctl["pitch"] = {**dict(ctl.get("pitch") or {}), "algorithm": case.controller}
+    sec = _section(t)
+    ctl[sec] = {**dict(ctl.get(sec) or {}), t.selection: case.controller}
     return sc.with_overrides(controllers=ctl)
 
 
-#: Metrics a campaign tabulates (dotted paths into compute_metrics' result).
-CAMPAIGN_METRICS = ("pg_err_l2", "omega_g_rms_err", "pitch.travel_total_deg",
-                    "detection.rate", "detection.swept_rate", "detection.swept_delay_s",
-                    "detection.false_alarms_total")
+#: Fault-detection metrics a campaign adds to the study's compare keys when the
+#: study's metrics have a ``detection`` section (dotted paths into its result).
+DETECTION_METRICS = ("detection.rate", "detection.swept_rate", "detection.swept_delay_s",
+                     "detection.false_alarms_total")
 
 
 def detection_rate(metrics: Mapping) -> Optional[float]:
@@ -231,45 +244,59 @@ def _dig(d: Mapping, path: str) -> Optional[float]:
     return float(cur) if isinstance(cur, (int, float)) and not isinstance(cur, bool) else None
 
 
-def run_case(base: Scenario, case: Case) -> Dict[str, Any]:
-    """One campaign run in memory: the report's metrics of its signals."""
-    from .metrics import compute_metrics
+def run_case(base: Scenario, case: Case, block: Optional[str] = None) -> Dict[str, Any]:
+    """One campaign run in memory: the study's metrics of its signals."""
+    from .study import study_of_scenario
 
-    sc = _case_scenario(base, case)
-    loop = ClosedLoop(sc, record=scenario_diagram(sc).vector_topics)
-    signals = loop.run()
+    sc = _case_scenario(base, case, block)
+    st = study_of_scenario(sc)
+    dia = scenario_diagram(sc)
+    record = [k for k in dia.vector_topics if k in st.report_topics] or list(dia.vector_topics)
+    signals = ClosedLoop(sc, record=record).run()
     run = Run(f"{case.controller}-s{case.seed}", Path("."), signals, sc.to_dict(),
-              _params_snapshot(sc), {"mode": "campaign"})
-    m = compute_metrics(run)
+              st.params_snapshot(sc, None), {"mode": "campaign"})
+    m = dict(st.metrics(run))
     rate, delay = swept_detection(m, case.severity[0] if case.severity else None)
     m["_swept"] = {"detection.swept_rate": rate, "detection.swept_delay_s": delay}
     return m
 
 
-def _params_snapshot(sc: Scenario) -> dict:
-    from .study import params_snapshot as _params
+def campaign_metrics(base: Scenario, results: Sequence[Mapping[str, Any]]) -> List[str]:
+    """What a campaign tabulates: the study's compare keys and the detection metrics where the
+    results have them."""
+    from .study import study_of_scenario
 
-    return _params(sc)
+    keys = list(study_of_scenario(base).compare_keys)
+    for k in DETECTION_METRICS:
+        if k not in keys and any(_dig(r, k) is not None for r in results):
+            keys.append(k)
+    return keys
 
 
 def campaign(base: Scenario, controllers: Sequence[str], seeds: Sequence[int],
              severities: Sequence[Optional[Tuple[str, float]]], pool: Pool,
-             metrics: Sequence[str] = CAMPAIGN_METRICS) -> Dict[str, Any]:
-    """Run every (controller, seed, severity) case; tabulate mean and 95 % CI of each metric."""
+             metrics: Optional[Sequence[str]] = None, block: Optional[str] = None) -> Dict[str, Any]:
+    """Run every (law, seed, severity) case of ``block`` (default: the study's first tunable);
+    tabulate mean and 95 % CI of each metric (default: :func:`campaign_metrics`)."""
+    from .study import study_of_scenario
+    from .tune import tunable_of
+
+    tname, t = tunable_of(study_of_scenario(base), block)
     cases = [Case(c, s, v) for c, v, s in itertools.product(controllers, severities, seeds)]
     t0 = time.perf_counter()
-    results = pool.map(lambda case: run_case(base, case), cases)
+    results = pool.map(lambda case: run_case(base, case, tname), cases)
     wall = time.perf_counter() - t0
+    metrics = list(metrics) if metrics else campaign_metrics(base, results)
     rows = []
     for c, v in itertools.product(controllers, severities):
         sel = [r for case, r in zip(cases, results) if case.controller == c and case.severity == v]
-        row = {"controller": c, "fault": v[0] if v else "-", "severity": v[1] if v else None,
-               "runs": len(sel)}
+        row = {"controller": c, "block": t.block, "fault": v[0] if v else "-",
+               "severity": v[1] if v else None, "runs": len(sel)}
         for m in metrics:
             row[m] = mean_ci95([_dig(r, m) for r in sel])
         rows.append(row)
-    return {"scenario": base.name, "cases": len(cases), "wall_s": wall, "rows": rows,
-            "metrics": list(metrics), "workers": pool.kind}
+    return {"scenario": base.name, "study": study_of_scenario(base).name, "block": t.block,
+            "cases": len(cases), "wall_s": wall, "rows": rows, "metrics": list(metrics), "workers": pool.kind}
 
 
 def format_table(res: Mapping[str, Any]) -> str:
@@ -328,21 +355,35 @@ def parse_severities(items: Sequence[str]) -> List[Optional[Tuple[str, float]]]:
 
 
 def main(args) -> int:
-    from windftc_faults.scenario import load_scenario
+    from windftc_faults.scenario import apply_text_overrides, load_scenario
+
+    from .study import study_of_scenario
+    from .tune import tunable_of
 
     base = load_scenario(args.scenario)
     if args.duration:
         base = base.with_overrides(duration=args.duration)
+    if args.set:
+        base = apply_text_overrides(base, args.set)
     seeds = list(range(args.seed0, args.seed0 + args.seeds))
     sev = parse_severities(args.severity)
-    ctrls = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    name, t = tunable_of(study_of_scenario(base), args.block)
+    laws = args.laws or args.controllers
+    if laws:
+        ctrls = [c.strip() for c in laws.split(",") if c.strip()]
+    else:  # the scenario's own law
+        from windftc_interfaces.diagram import build_component
+
+        comp = build_component(scenario_diagram(base).block(t.block), base)
+        ctrls = [comp.selections()[t.selection] if t.selection else t.laws[0]]
+    metrics = [m.strip() for m in args.metrics.split(",")] if args.metrics else None
     with Pool(args.workers, args.address) as pool:
-        res = campaign(base, ctrls, seeds, sev, pool)
+        res = campaign(base, ctrls, seeds, sev, pool, metrics, name)
     out = Path(args.out or f"reports/campaign-{base.name}-{time.strftime('%Y%m%d-%H%M%S')}")
     out.mkdir(parents=True, exist_ok=True)
     (out / "campaign.json").write_text(json.dumps(res, indent=1, default=float))
     table = format_table(res)
-    (out / "campaign.md").write_text(f"# Campaign {base.name}\n\n{table}\n")
+    (out / "campaign.md").write_text(f"# Campaign {base.name} ({res['block']})\n\n{table}\n")
     _plot(res, res["metrics"][0], out / "campaign.png")
     print(table)
     print(f"{res['cases']} runs in {res['wall_s']:.1f} s on {res['workers']}; results in {out}")
@@ -350,15 +391,22 @@ def main(args) -> int:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("campaign", help="wind seeds x fault severities x controllers, "
+    p = sub.add_parser("campaign", help="wind seeds x fault severities x laws of a block, "
                                         "mean and 95 %% CI of each metric")
     p.add_argument("scenario")
-    p.add_argument("--controllers", default="pi", help="comma list of pitch laws (pi,fopid,em_fopid)")
+    p.add_argument("--block", help="block whose laws are compared (default: the study's first tunable: "
+                                   "pitch, torque, current, ...)")
+    p.add_argument("--laws", help="comma list of the block's laws (default: the scenario's), "
+                                  "e.g. pi,fopid,em_fopid or ftsmc,fsmc")
+    p.add_argument("--controllers", help="chapter-4 spelling of --laws (pitch laws)")
     p.add_argument("--seeds", type=int, default=5, help="number of wind/noise seeds")
     p.add_argument("--seed0", type=int, default=1, help="first seed")
     p.add_argument("--severity", action="append", metavar="FAULT=S1,S2,...",
                    help="fault severities to sweep, e.g. F7=0.05,0.5,1")
+    p.add_argument("--metrics", help="comma list of metrics (dotted paths) instead of the study's "
+                                     "compare keys")
     p.add_argument("--duration", type=float, help="simulated seconds per run")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="scenario override (as windftc sim --set)")
     p.add_argument("--workers", type=int, default=2, help="local threads")
     p.add_argument("--address", help="Dask scheduler address (tcp://host:8786) instead of threads")
     p.add_argument("--out", help="output folder (default reports/campaign-...)")
