@@ -187,7 +187,7 @@ def _case_scenario(base: Scenario, case: Case, block: Optional[str] = None) -> S
     """The case's scenario: seed (wind and noise), fault severity, the block's law (its selection)."""
     from windftc_faults.scenario import apply_text_overrides
 
-    from .tune import _section, tunable_of
+    from .tune import scenario_section, tunable_of
     from .study import study_of_scenario
 
     sc = base.with_overrides(seed=case.seed, wind=wind_for_seed(base.wind, case.seed))
@@ -200,7 +200,7 @@ def _case_scenario(base: Scenario, case: Case, block: Optional[str] = None) -> S
     if not t.selection:
         return sc
     ctl = copy.deepcopy(dict(sc.controllers))
-    sec = _section(t)
+    sec = scenario_section(t)
     ctl[sec] = {**dict(ctl.get(sec) or {}), t.selection: case.controller}
     return sc.with_overrides(controllers=ctl)
 

@@ -82,7 +82,7 @@ def tunable_of(study: Study, block: Optional[str]) -> Tuple[str, Tunable]:
                    f"(have {', '.join(study.tunables)})")
 
 
-def _section(t: Tunable) -> str:
+def scenario_section(t: Tunable) -> str:
     head, _, sec = t.scenario_key.partition(".")
     if head != "controllers" or not sec:
         raise ValueError(f"tunable {t.block}: scenario_key must be controllers.<section>")
@@ -93,11 +93,11 @@ def hand_scenario(sc: Scenario, study: Study, name: Optional[str] = None, law: O
     """``sc`` with the ``gains`` of every tunable block's section dropped; ``name``'s law set to ``law``."""
     ctl = copy.deepcopy(dict(sc.controllers))
     for n, t in study.tunables.items():
-        sec = dict(ctl.get(_section(t)) or {})
+        sec = dict(ctl.get(scenario_section(t)) or {})
         sec.pop("gains", None)
         if n == name and law is not None and t.selection:
             sec[t.selection] = law
-        ctl[_section(t)] = sec
+        ctl[scenario_section(t)] = sec
     return sc.with_overrides(controllers=ctl)
 
 
@@ -505,4 +505,4 @@ def add_parser(sub) -> None:
 
 
 __all__ = ["Problem", "Spec", "problem", "search", "evaluate", "hand_scenario", "narrow_bounds",
-           "tunable_of", "write_result", "compare_start", "main", "add_parser"]
+           "tunable_of", "scenario_section", "write_result", "compare_start", "main", "add_parser"]

@@ -17,7 +17,7 @@ speed error and u = T_G,ref::
     J_w = RMS(e_r; t >= settle) / 0.01 rad/s  +  w_c RMS(du/dt) / 1000 N m/s
           + 10 (fraction of samples with u on a limit)
           + 10 max(0, max|e|(t >= settle) / 0.015 rad/s - 1)      (the stated bound)
-          (1e3 for a non-finite run)
+          (1e3 for a non-finite run; settle = 50 s, or 0 for a run shorter than that)
     J = sum of J_w over the wind sources (the tunable's variants: measured and EKF estimate)
 
 i.e. the seed's tracking goal (omega_r -> omega_r,opt, eq. ENERGIES__8_)
@@ -60,6 +60,8 @@ def run_objective(run) -> Tuple[float, Dict[str, float]]:
     t_lo, t_hi = float(eff["T_g_min"]), float(eff["T_g_max"])
     dt = float(run.scenario["dt"])
     m = tr.t >= SETTLE
+    if not m.any():  # a run shorter than the settling time (a quick test): score all of it
+        m = np.ones_like(m)
     er = (law["omega_r_ref"] - tr["omega_r"])[m]
     u = cmd["tau_g_ref"]
     du = np.diff(u) / dt
