@@ -117,3 +117,20 @@ def test_campaign_every_chapter(chapter, tmp_path):
     # the law selection reached the runs: the laws differ in some metric
     a, b = res["rows"][:2]
     assert any(a[k][0] != b[k][0] for k in keys if math.isfinite(a[k][0]))
+
+
+def test_dask_engine_gives_the_thread_results():
+    """``--address``: the same search on a Dask cluster (worker processes, pickled tasks) = on threads."""
+    distributed = pytest.importorskip("dask.distributed")  # optional third-party engine
+    from windftc.campaign import Pool
+    from windftc.tune import problem, search
+
+    prob = problem(CH6, "current", "fsmc")
+    with Pool(1) as eng:
+        a = search(prob, "dwpfa", 8, 8, 1, eng)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cl, Pool(address=cl.scheduler_address) as eng:
+        b = search(prob, "dwpfa", 8, 8, 1, eng)
+        assert eng.kind.startswith("dask")
+    assert a["search_gains"] == b["search_gains"] and a["J_search"] == b["J_search"]
+    assert a["history"] == b["history"]
