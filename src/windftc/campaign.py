@@ -187,8 +187,7 @@ def _case_scenario(base: Scenario, case: Case, block: Optional[str] = None) -> S
     """The case's scenario: seed (wind and noise), fault severity, the block's law (its selection)."""
     from windftc_faults.scenario import apply_text_overrides
 
-    from .tune import scenario_section, tunable_of
-    from .study import study_of_scenario
+    from .study import scenario_section, study_of_scenario, tunable_of
 
     sc = base.with_overrides(seed=case.seed, wind=wind_for_seed(base.wind, case.seed))
     if case.severity is not None:
@@ -278,8 +277,7 @@ def campaign(base: Scenario, controllers: Sequence[str], seeds: Sequence[int],
              metrics: Optional[Sequence[str]] = None, block: Optional[str] = None) -> Dict[str, Any]:
     """Run every (law, seed, severity) case of ``block`` (default: the study's first tunable);
     tabulate mean and 95 % CI of each metric (default: :func:`campaign_metrics`)."""
-    from .study import study_of_scenario
-    from .tune import tunable_of
+    from .study import study_of_scenario, tunable_of
 
     tname, t = tunable_of(study_of_scenario(base), block)
     cases = [Case(c, s, v) for c, v, s in itertools.product(controllers, severities, seeds)]
@@ -357,8 +355,7 @@ def parse_severities(items: Sequence[str]) -> List[Optional[Tuple[str, float]]]:
 def main(args) -> int:
     from windftc_faults.scenario import apply_text_overrides, load_scenario
 
-    from .study import study_of_scenario
-    from .tune import tunable_of
+    from .study import study_of_scenario, tunable_of
 
     base = load_scenario(args.scenario)
     if args.duration:

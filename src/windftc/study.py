@@ -108,6 +108,27 @@ def study_for(diagram: Optional[str]) -> Study:
                    f"is the windftc package installed (pip install -e .)?")
 
 
+def tunable_of(study: Study, block: Optional[str]) -> Tuple[str, Tunable]:
+    """``(name, tunable)`` of ``block`` (tunable name or block name; None: the study's first)."""
+    if not study.tunables:
+        raise KeyError(f"study {study.name} declares no tunable block")
+    if block is None:
+        name = next(iter(study.tunables))
+        return name, study.tunables[name]
+    for name, t in study.tunables.items():
+        if block in (name, t.block):
+            return name, t
+    raise KeyError(f"study {study.name} has no tunable block {block!r} "
+                   f"(have {', '.join(study.tunables)})")
+
+
+def scenario_section(t: Tunable) -> str:
+    head, _, sec = t.scenario_key.partition(".")
+    if head != "controllers" or not sec:
+        raise ValueError(f"tunable {t.block}: scenario_key must be controllers.<section>")
+    return sec
+
+
 def study_of_run(run) -> Study:
     """The study of a recorded run (from its ``scenario.yaml``)."""
     return study_for((getattr(run, "scenario", None) or {}).get("diagram"))
@@ -167,5 +188,5 @@ def plain(x):
         return str(x)
 
 
-__all__ = ["Study", "Tunable", "studies", "study_for", "study_of_run", "study_of_scenario",
+__all__ = ["Study", "Tunable", "studies", "study_for", "tunable_of", "scenario_section", "study_of_run", "study_of_scenario",
            "params_snapshot", "block_overrides", "effective_params", "plain", "GROUP"]

@@ -45,7 +45,7 @@ import yaml
 
 from windftc_faults.scenario import Scenario, load_scenario, parse_scenario
 
-from .study import Study, Tunable, studies, study_of_scenario
+from .study import Study, Tunable, scenario_section, studies, study_of_scenario, tunable_of
 
 
 # ---------------------------------------------------------------- problem
@@ -66,27 +66,6 @@ def narrow_bounds(bounds: Mapping[str, Tuple[float, float]], narrowing: Mapping[
                              "finite tune=(low, high)")
         out[k] = (lo, hi)
     return out
-
-
-def tunable_of(study: Study, block: Optional[str]) -> Tuple[str, Tunable]:
-    """``(name, tunable)`` of ``block`` (tunable name or block name; None: the study's first)."""
-    if not study.tunables:
-        raise KeyError(f"study {study.name} declares no tunable block")
-    if block is None:
-        name = next(iter(study.tunables))
-        return name, study.tunables[name]
-    for name, t in study.tunables.items():
-        if block in (name, t.block):
-            return name, t
-    raise KeyError(f"study {study.name} has no tunable block {block!r} "
-                   f"(have {', '.join(study.tunables)})")
-
-
-def scenario_section(t: Tunable) -> str:
-    head, _, sec = t.scenario_key.partition(".")
-    if head != "controllers" or not sec:
-        raise ValueError(f"tunable {t.block}: scenario_key must be controllers.<section>")
-    return sec
 
 
 def hand_scenario(sc: Scenario, study: Study, name: Optional[str] = None, law: Optional[str] = None) -> Scenario:
