@@ -25,6 +25,7 @@ import copy
 import itertools
 import json
 import math
+import sys
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -364,7 +365,11 @@ def main(args) -> int:
         base = apply_text_overrides(base, args.set)
     seeds = list(range(args.seed0, args.seed0 + args.seeds))
     sev = parse_severities(args.severity)
-    name, t = tunable_of(study_of_scenario(base), args.block)
+    try:
+        name, t = tunable_of(study_of_scenario(base), args.block)
+    except KeyError as exc:
+        print(f"error: {exc.args[0]}", file=sys.stderr)
+        return 2
     laws = args.laws or args.controllers
     if laws:
         ctrls = [c.strip() for c in laws.split(",") if c.strip()]

@@ -34,6 +34,7 @@ import copy
 import functools
 import json
 import math
+import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -406,8 +407,12 @@ def main(args) -> int:
     block, law = args.block, args.law
     if getattr(args, "controller", None):  # chapter-4 spelling: --controller em_fopid
         block, law = block or "pitch", law or args.controller
-    prob = problem(sc, block, law, sets=args.set or (), duration=args.duration, ranges=args.ranges,
-                   k_max=args.k_max)
+    try:
+        prob = problem(sc, block, law, sets=args.set or (), duration=args.duration, ranges=args.ranges,
+                       k_max=args.k_max)
+    except (KeyError, ValueError) as exc:  # unknown block / law / range, bad --set
+        print(f"error: {exc.args[0] if exc.args else exc}", file=sys.stderr)
+        return 2
     workers = 1 if getattr(args, "engine", "threads") == "serial" else args.workers
     with Pool(workers, args.address) as eng:
         res = search(prob, args.algorithm, args.nfe, args.pop, args.seed, eng)
