@@ -134,3 +134,14 @@ def test_dask_engine_gives_the_thread_results():
         assert eng.kind.startswith("dask")
     assert a["search_gains"] == b["search_gains"] and a["J_search"] == b["J_search"]
     assert a["history"] == b["history"]
+
+
+def test_unknown_block_or_law_is_one_error_line(capsys):
+    from windftc.cli import main
+
+    assert main(["tune", "thesis_ch5", "--block", "current", "--nfe", "8"]) == 2
+    assert "no tunable block 'current' (have torque)" in capsys.readouterr().err
+    assert main(["tune", "thesis_ch5", "--block", "torque", "--law", "fsmc"]) == 2
+    assert "fsmc" in capsys.readouterr().err
+    assert main(["campaign", "thesis_ch6_ase", "--block", "pitch", "--seeds", "1"]) == 2
+    assert "have current, speed" in capsys.readouterr().err
