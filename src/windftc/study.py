@@ -42,6 +42,20 @@ class Tunable:
     laws: Tuple[str, ...]
     params: Mapping[str, Tuple[str, ...]]
     scenario_key: str
+    #: ``objective(run) -> J`` or ``(J, details)`` for this block (None: the study's)
+    objective: Optional[Callable[[Any], Any]] = None
+    #: topics the objective reads (empty: every vector topic of the diagram)
+    record: Tuple[str, ...] = ()
+    #: named factory-argument sets of the block; J is summed over one run of each
+    #: (e.g. chapter 5's measured and estimated wind); empty: one run
+    variants: Tuple[Tuple[str, Mapping[str, Any]], ...] = ()
+    #: J of a candidate whose run cannot be built or is not finite
+    penalty: float = 1e12
+    #: named narrowings of the ``Param.tune`` bounds (``--ranges``); the first is the default
+    ranges: Mapping[str, Mapping[str, Tuple[float, float]]] = field(default_factory=dict)
+    #: ``write(result, path) -> [paths]``: the block's own parameter-file format
+    #: (None: the result record as YAML, which scenarios can name as a gain file)
+    write: Optional[Callable[..., Any]] = None
 
 
 @dataclass(frozen=True)
@@ -58,8 +72,11 @@ class Study:
     compare_keys: Tuple[str, ...] = ()
     #: tunable blocks by name (``windftc tune --block``); the first is the default
     tunables: Mapping[str, Tunable] = field(default_factory=dict)
-    #: ``objective(metrics) -> float`` minimised by ``windftc tune`` (lower is better)
-    objective: Optional[Callable[[Mapping[str, Any]], float]] = None
+    #: ``objective(run) -> J`` or ``(J, details)`` minimised by ``windftc tune`` (lower is
+    #: better); ``run`` is a :class:`windftc.bag.Run` of one finished in-process run with the
+    #: tunable's recorded topics, the scenario and the parameter snapshot; its ``meta`` names
+    #: the tuned ``block``, ``law`` and ``variant``.  A tunable's own ``objective`` wins.
+    objective: Optional[Callable[[Any], Any]] = None
     #: ``headline(metrics) -> str``: the one line ``windftc report`` prints
     headline: Callable[[Mapping[str, Any]], str] = lambda m: ""
     #: ``bench(out_dir, graph_seconds) -> dict`` rows printed by ``windftc bench``
@@ -89,6 +106,27 @@ def study_for(diagram: Optional[str]) -> Study:
     raise KeyError(f"no study serves diagram {name!r} (registered: "
                    f"{', '.join(d for s in studies().values() for d in s.diagrams) or 'none'}); "
                    f"is the windftc package installed (pip install -e .)?")
+
+
+def tunable_of(study: Study, block: Optional[str]) -> Tuple[str, Tunable]:
+    """``(name, tunable)`` of ``block`` (tunable name or block name; None: the study's first)."""
+    if not study.tunables:
+        raise KeyError(f"study {study.name} declares no tunable block")
+    if block is None:
+        name = next(iter(study.tunables))
+        return name, study.tunables[name]
+    for name, t in study.tunables.items():
+        if block in (name, t.block):
+            return name, t
+    raise KeyError(f"study {study.name} has no tunable block {block!r} "
+                   f"(have {', '.join(study.tunables)})")
+
+
+def scenario_section(t: Tunable) -> str:
+    head, _, sec = t.scenario_key.partition(".")
+    if head != "controllers" or not sec:
+        raise ValueError(f"tunable {t.block}: scenario_key must be controllers.<section>")
+    return sec
 
 
 def study_of_run(run) -> Study:
@@ -150,5 +188,5 @@ def plain(x):
         return str(x)
 
 
-__all__ = ["Study", "Tunable", "studies", "study_for", "study_of_run", "study_of_scenario",
+__all__ = ["Study", "Tunable", "studies", "study_for", "tunable_of", "scenario_section", "study_of_run", "study_of_scenario",
            "params_snapshot", "block_overrides", "effective_params", "plain", "GROUP"]
