@@ -268,7 +268,8 @@ def _tuning_bench(sc, n: int) -> None:
     import yaml
 
     from .campaign import Pool
-    from .tune import SEED_TABLE_4_5, _evaluate
+    from .studies.ch4.tune import SEED_TABLE_4_5
+    from .tune import evaluate_gains
 
     data = sc.to_dict()
     data["_source"] = sc.source
@@ -278,9 +279,9 @@ def _tuning_bench(sc, n: int) -> None:
     tasks = [(text, "em_fopid", keys, tuple(v * (1 + 0.01 * i) for v in base)) for i in range(n)]
     for workers in (1, 2):
         with Pool(workers) as pool:
-            pool.map(_evaluate, tasks[:workers])  # build each thread's loop (wind, tables)
+            pool.map(evaluate_gains, tasks[:workers])  # build each thread's loop (wind, tables)
             t0 = time.perf_counter()
-            pool.map(_evaluate, tasks)
+            pool.map(evaluate_gains, tasks)
             wall = time.perf_counter() - t0
         rate = n / wall
         minutes = 2000 / rate / 60

@@ -190,22 +190,14 @@ def score(spec: Spec, sig, variant: str = "") -> Tuple[float, Dict[str, Any]]:
     return float(j), dict(d or {})
 
 
-def _evaluate(task) -> float:
-    """Legacy pool worker ``(scenario YAML, law, names, x) -> J`` (``windftc bench``'s tuning rows):
+def evaluate_gains(task) -> float:
+    """Pool worker ``(scenario YAML, law, names, x) -> J`` (``windftc bench``'s tuning rows):
     the tunable of the scenario's study that has ``law``."""
     text, law, keys, x = task
     sc = _scenario(text)
     st = study_of_scenario(sc)
     name = next(n for n, t in st.tunables.items() if law in t.laws)
     return evaluate(Spec(text, st.name, name, law, tuple(keys)), x)[0]
-
-
-def __getattr__(name):  # the Table 4-5 gains moved to the chapter-4 study (bench.py still imports them here)
-    if name == "SEED_TABLE_4_5":
-        import importlib
-
-        return importlib.import_module("windftc.studies.ch4.tune").SEED_TABLE_4_5
-    raise AttributeError(name)
 
 
 def _task(task) -> Tuple[float, Dict[str, Any]]:

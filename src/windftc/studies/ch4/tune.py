@@ -33,12 +33,15 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 import yaml
 
+from windftc_control.schemas import LAW_GAINS, LAW_PARAMS
+
 #: The tuned gains of each pitch law (``upsilon``, an integer memory length, is not searched).
 KEYS = {"pi": ("kp", "ki"), "fopid": ("kp", "ki", "delta", "kd", "mu"),
         "em_fopid": ("kp", "ki", "delta", "kd", "mu", "gamma")}
-SEED_TABLE_4_5 = {"pi": {"kp": 4.0, "ki": 1.0},
-                  "fopid": {"kp": 8.2, "ki": 3.0, "delta": 0.7, "kd": 2.0, "mu": 0.5},
-                  "em_fopid": {"kp": 5.5, "ki": 2.1, "delta": 0.8, "kd": 1.8, "mu": 0.45, "gamma": 0.7}}
+#: Table 4-5 (seed l.2256): the schema defaults of each law's gains, their one home
+#: (:mod:`windftc_control.schemas`).
+SEED_TABLE_4_5 = {law: {k: LAW_PARAMS[law][k].default for k in keys if k != "upsilon"}
+                  for law, keys in LAW_GAINS.items()}
 DIVERGED = 1e12
 #: Golden zone of the fractional orders (Sec. 4.5.2), a narrowing of the schema range.
 GOLDEN = (0.3, 0.95)
