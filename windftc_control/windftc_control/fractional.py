@@ -156,7 +156,21 @@ S_HEAD = 4
 
 @njit(cache=True)
 def conv_history(tab, st):
-    """``sum_{k=1..L} c_k x[n-k]`` over the ring buffer (G-L, eq. ``GrindEQ__4-20_``)."""
+    """``sum_{k=1..L} c_k x[n-k]`` over the ring buffer (G-L, eq. ``GrindEQ__4-20_``).
+
+    One BLAS ``ddot`` of the weights and the contiguous window: the same sum
+    as :func:`conv_history_direct` in another (fixed, vectorised) order, equal
+    to it to rounding (``tests/fractional/test_fast_memory.py``) and 4-5x
+    faster at the 3000 taps of the pitch laws' 30 s window (docs/fractional.md).
+    """
+    L = int(tab[T_L])
+    p = S_HEAD + int(st[S_POS])
+    return np.dot(tab[T_HEAD:T_HEAD + L], st[p:p + L])
+
+
+@njit(cache=True)
+def conv_history_direct(tab, st):
+    """The reference of :func:`conv_history`: the sum one term at a time, newest first."""
     L = int(tab[T_L])
     p = S_HEAD + int(st[S_POS])
     acc = 0.0
