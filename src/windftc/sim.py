@@ -109,7 +109,7 @@ def simulate(sc: Scenario, *, writer: Optional[BagWriter] = None, keep: Sequence
              progress: Optional[Callable[[int, int], None]] = None,
              components: Optional[Mapping[str, Component]] = None,
              overrides: Optional[Mapping[str, Mapping]] = None,
-             chunk: int = CHUNK) -> SimResult:
+             chunk: int = CHUNK, prune: bool = False) -> SimResult:
     """Run a scenario in-process.
 
     Parameters
@@ -121,6 +121,8 @@ def simulate(sc: Scenario, *, writer: Optional[BagWriter] = None, keep: Sequence
     components : prebuilt components by block name (e.g. with a tuned pitch law).
     overrides : factory keyword arguments per block (see :func:`build_components`).
     chunk : samples per compiled call.
+    prune : evaluate only the blocks on a path to what is recorded (``keep``, or
+        every topic with a writer); see :func:`windftc.fused.needed_blocks`.
     """
     dia = scenario_diagram(sc)
     comps = dict(components) if components is not None else build_components(sc, overrides, dia)
@@ -129,7 +131,7 @@ def simulate(sc: Scenario, *, writer: Optional[BagWriter] = None, keep: Sequence
     times = sample_times(sc)
     topics = dia.vector_topics
     record = tuple(topics) if writer is not None else tuple(k for k in topics if k in keep)
-    loop = FusedLoop(dia, comps, times, record)
+    loop = FusedLoop(dia, comps, times, record, prune=prune)
     n = sc.n_steps
     store: Dict[str, list] = {k: [] for k in keep}
     interrupted = False
