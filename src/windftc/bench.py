@@ -167,6 +167,9 @@ def main(args) -> int:
     if args.tuning:
         _tuning_bench(sc_full, args.tuning)
     wallclock_latency_bench(sc_full, getattr(args, "hil_window", 600.0), out)
+    from .bench_throughput import throughput_rows  # issue 19: every row of its table
+
+    throughput_rows()
     return 0
 
 

@@ -1,0 +1,236 @@
+"""Evaluation throughput rows of ``windftc bench`` (issue 19), each printed beside its target.
+
+Rows (measured on this machine; nothing is asserted):
+
+* in-process 4400 s ``thesis_ch4``, no bag, PI and EM-FOPID: the full
+  diagram, and pruned to what a tuning objective or campaign metric reads
+  (``truth``, ``cmd_pitch``: :func:`windftc.fused.needed_blocks` drops the
+  fault diagnoser of the passive loop);
+* DWPFA, EM-FOPID on the full ``thesis_ch4``, 2000 evaluations: projected
+  from the rate of closed-loop evaluations on a 2-thread pool, and the
+  45-run campaign projected from the same rate (not run);
+* in-process ``thesis_ch6_ase`` (5 kHz) in multiples of real time;
+* cold start: per diagram, in a fresh interpreter with an empty numba cache
+  (a temporary ``NUMBA_CACHE_DIR``), the time to import, build the blocks
+  (compiles the kernels they call from Python), and compile + run the first
+  sample of the fused loop; then the same with the cache just written (warm).
+
+``python -m windftc.bench_throughput`` prints the rows;
+``python -m windftc.bench_throughput --warm`` compiles every shipped
+diagram's loops into this machine's cache (:mod:`windftc_interfaces.jit`),
+so the first real run on a fresh machine starts warm.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from typing import Callable, List, Optional, Sequence
+
+#: The issue's targets (issue 19, "Why" table).
+TARGETS = {"pi": 10_000.0, "em_fopid": 4_000.0, "dwpfa_min": 8.0, "campaign_s": 60.0,
+           "ch6_ase": 150.0, "cold_s": 5.0}
+#: What tuning objectives and campaign metrics read of a chapter-4 run.
+SCORED = ("truth", "cmd_pitch")
+#: One scenario (and pitch law) per compiled diagram: the cold-start rows.
+COLD = (("thesis_ch4", "pi"), ("thesis_ch4", "em_fopid"), ("thesis_ch5", None),
+        ("thesis_ch6_ase", None))
+
+
+@dataclass
+class Row:
+    label: str
+    value: str
+    target: str = ""
+    ok: Optional[bool] = None
+
+    def __str__(self) -> str:
+        mark = "" if self.ok is None else ("  met" if self.ok else "  NOT met")
+        return f"{self.label:62s} {self.value:46s} {self.target}{mark}"
+
+
+def _scenario(name: str, algorithm: Optional[str] = None, duration: Optional[float] = None):
+    from windftc_faults.scenario import load_scenario
+
+    sc = load_scenario(name)
+    if algorithm is not None:
+        ctl = dict(sc.controllers)
+        ctl["pitch"] = {**dict(ctl.get("pitch") or {}), "algorithm": algorithm}
+        sc = sc.with_overrides(controllers=ctl)
+    return sc.with_overrides(duration=duration) if duration else sc
+
+
+def best_run(sc, repeat: int = 2, keep: Sequence[str] = (), prune: bool = False):
+    """Fastest of ``repeat`` in-process runs (after a 1 s warm-up that loads the machine code)."""
+    from .sim import simulate
+
+    simulate(sc.with_overrides(duration=min(1.0, sc.duration)), keep=keep, prune=prune)
+    return min((simulate(sc, keep=keep, prune=prune) for _ in range(max(1, repeat))),
+               key=lambda r: r.wall_time)
+
+
+def in_process_rows(repeat: int = 2) -> List[Row]:
+    """4400 s ``thesis_ch4`` without a bag, PI and EM-FOPID, full and pruned."""
+    rows = []
+    for algo in ("pi", "em_fopid"):
+        sc = _scenario("thesis_ch4", algo)
+        for prune, keep in ((False, ()), (True, SCORED)):
+            r = best_run(sc, repeat, keep, prune)
+            what = f"pruned to {'+'.join(keep)}" if prune else "all blocks"
+            rows.append(Row(f"in-process {sc.duration:g} s thesis_ch4, {algo}, {what}",
+                            f"{r.realtime_factor:8.0f}x ({r.wall_time / r.steps * 1e6:.2f} us/step)",
+                            f">= {TARGETS[algo]:.0f}x", r.realtime_factor >= TARGETS[algo]))
+    return rows
+
+
+def _one_eval(sc, keys, x):
+    from .tune import objective
+
+    return objective(sc, "em_fopid", dict(zip(keys, x), upsilon=4))[0]
+
+
+def tuning_rows(n: int = 4, workers: int = 2) -> List[Row]:
+    """Closed-loop EM-FOPID evaluations per second on ``workers`` threads, projected."""
+    from .campaign import Pool
+    from .tune import SEED_TABLE_4_5
+
+    sc = _scenario("thesis_ch4")
+    keys = tuple(k for k in SEED_TABLE_4_5["em_fopid"] if k != "upsilon")
+    base = [SEED_TABLE_4_5["em_fopid"][k] for k in keys]
+    xs = [tuple(v * (1 + 0.01 * i) for v in base) for i in range(max(n, workers))]
+    with Pool(workers) as pool:
+        pool.map(lambda x: _one_eval(sc, keys, x), xs[:workers])  # each thread builds its loop
+        t0 = time.perf_counter()
+        pool.map(lambda x: _one_eval(sc, keys, x), xs)
+        wall = time.perf_counter() - t0
+    per = wall / len(xs)
+    dw = 2000 * per / 60
+    camp = 45 * per
+    return [Row(f"DWPFA EM-FOPID, 2000 x {sc.duration:g} s runs, {workers} threads",
+                f"{dw:8.1f} min projected ({len(xs) / wall:.2f} evals/s)",
+                f"<= {TARGETS['dwpfa_min']:.0f} min", dw <= TARGETS["dwpfa_min"]),
+            Row("campaign thesis_ch4 5 seeds x 3 laws x 3 F7 (45 runs)",
+                f"{camp:8.1f} s projected from the same rate", f"<= {TARGETS['campaign_s']:.0f} s",
+                camp <= TARGETS["campaign_s"])]
+
+
+def ch6_rows(repeat: int = 2) -> List[Row]:
+    sc = _scenario("thesis_ch6_ase")
+    r = best_run(sc, repeat)
+    return [Row(f"in-process {sc.duration:g} s thesis_ch6_ase (5 kHz)",
+                f"{r.realtime_factor:8.1f}x ({r.wall_time / r.steps * 1e6:.2f} us/sample)",
+                f">= {TARGETS['ch6_ase']:.0f}x", r.realtime_factor >= TARGETS["ch6_ase"])]
+
+
+#: Child of :func:`cold_start`: phases of the first run of one diagram, as JSON.
+_CHILD = """
+import json, sys, time
+t0 = time.perf_counter()
+from windftc.bench_throughput import _scenario
+from windftc.fused import FusedLoop
+from windftc.sim import build_components, sample_times, scenario_diagram
+t1 = time.perf_counter()
+sc = _scenario(sys.argv[1], sys.argv[2] or None, 0.05)
+dia = scenario_diagram(sc)
+comps = build_components(sc, dia=dia)
+t2 = time.perf_counter()
+FusedLoop(dia, comps, sample_times(sc), ()).run_chunk(2)
+t3 = time.perf_counter()
+print(json.dumps({"diagram": dia.name, "import": t1 - t0, "build": t2 - t1, "loop": t3 - t2,
+                  "total": t3 - t0}))
+"""
+
+
+def cold_start(scenario: str, algorithm: Optional[str] = None, python: str = sys.executable) -> dict:
+    """``{"cold": phases, "warm": phases}`` of one diagram's first run in a fresh interpreter.
+
+    Cold: an empty temporary numba and windftc cache; warm: the same cache
+    again, as every later run on the machine finds it.
+    """
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="windftc-cold-") as d:
+        env = dict(os.environ, NUMBA_CACHE_DIR=d, WINDFTC_CACHE=d)
+        env.pop("NUMBA_DISABLE_JIT", None)
+        for phase in ("cold", "warm"):
+            r = subprocess.run([python, "-c", _CHILD, scenario, algorithm or ""], env=env,
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                raise RuntimeError(f"cold-start child failed: {r.stderr.strip().splitlines()[-1:]}")
+            out[phase] = json.loads(r.stdout.strip().splitlines()[-1])
+    return out
+
+
+def cold_rows(cases: Sequence = COLD) -> List[Row]:
+    rows = []
+    for scenario, algo in cases:
+        res = cold_start(scenario, algo)
+        c, w = res["cold"], res["warm"]
+        rows.append(Row(f"cold start {c['diagram']} ({scenario}{', ' + algo if algo else ''})",
+                        f"{c['total']:6.1f} s (import {c['import']:.1f}, blocks {c['build']:.1f}, "
+                        f"loop {c['loop']:.1f})", f"<= {TARGETS['cold_s']:.0f} s",
+                        c["total"] <= TARGETS["cold_s"]))
+        rows.append(Row("  warm start, same (on-disk cache)",
+                        f"{w['total']:6.1f} s (import {w['import']:.1f}, blocks {w['build']:.1f}, "
+                        f"loop {w['loop']:.1f})", f"<= {TARGETS['cold_s']:.0f} s",
+                        w["total"] <= TARGETS["cold_s"]))
+    return rows
+
+
+def warm(cases: Sequence = COLD) -> List[str]:
+    """Compile every diagram's loop (full and pruned) into this machine's cache; returns diagram names."""
+    from .fused import FusedLoop
+    from .sim import build_components, sample_times, scenario_diagram
+
+    done = []
+    for scenario, algo in cases:
+        sc = _scenario(scenario, algo, 0.05)
+        dia = scenario_diagram(sc)
+        FusedLoop(dia, build_components(sc, dia=dia), sample_times(sc), ()).run_chunk(2)
+        if dia.name == "ch4":
+            FusedLoop(dia, build_components(sc, dia=dia), sample_times(sc), SCORED,
+                      prune=True).run_chunk(2)
+        done.append(dia.name)
+    return done
+
+
+def throughput_rows(cold: bool = True, tuning: bool = True, repeat: int = 2,
+                    emit: Callable[[Row], None] = print) -> List[Row]:
+    """Every row of the issue's table, each passed to ``emit`` as soon as it is measured."""
+    rows: List[Row] = []
+    print("\nevaluation throughput (issue 19)")
+    steps = [lambda: in_process_rows(repeat)]
+    if tuning:
+        steps.append(tuning_rows)
+    steps.append(lambda: ch6_rows(repeat))
+    if cold:
+        steps.append(cold_rows)
+    for step in steps:
+        for r in step():
+            emit(r)
+            rows.append(r)
+    return rows
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m windftc.bench_throughput", description=__doc__.split("\n")[0])
+    ap.add_argument("--warm", action="store_true", help="only compile every diagram into this machine's cache")
+    ap.add_argument("--no-cold", action="store_true", help="skip the cold-start rows (minutes on a busy machine)")
+    ap.add_argument("--no-tuning", action="store_true", help="skip the DWPFA / campaign projection")
+    ap.add_argument("--repeat", type=int, default=2, help="runs per in-process row (fastest counts)")
+    a = ap.parse_args(argv)
+    if a.warm:
+        t0 = time.perf_counter()
+        names = warm()
+        print(f"compiled {', '.join(names)} into the machine cache in {time.perf_counter() - t0:.1f} s")
+        return 0
+    throughput_rows(cold=not a.no_cold, tuning=not a.no_tuning, repeat=a.repeat)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
