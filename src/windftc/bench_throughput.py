@@ -75,7 +75,11 @@ def best_run(sc, repeat: int = 2, keep: Sequence[str] = (), prune: bool = False)
 
 
 def in_process_rows(repeat: int = 2) -> List[Row]:
-    """4400 s ``thesis_ch4`` without a bag, PI and EM-FOPID, full and pruned."""
+    """4400 s ``thesis_ch4`` without a bag, PI and EM-FOPID, full and pruned.
+
+    Ends with the DWPFA time projected from the pruned EM-FOPID run on two
+    ideally scaling threads: what tuning would take once its closed loops prune.
+    """
     rows = []
     for algo in ("pi", "em_fopid"):
         sc = _scenario("thesis_ch4", algo)
@@ -85,6 +89,10 @@ def in_process_rows(repeat: int = 2) -> List[Row]:
             rows.append(Row(f"in-process {sc.duration:g} s thesis_ch4, {algo}, {what}",
                             f"{r.realtime_factor:8.0f}x ({r.wall_time / r.steps * 1e6:.2f} us/step)",
                             f">= {TARGETS[algo]:.0f}x", r.realtime_factor >= TARGETS[algo]))
+    dw = 2000 * r.wall_time / 2 / 60
+    rows.append(Row("  -> DWPFA 2000 pruned EM-FOPID runs on 2 ideal threads",
+                    f"{dw:8.1f} min (projection, not a tuning run)", f"<= {TARGETS['dwpfa_min']:.0f} min",
+                    dw <= TARGETS["dwpfa_min"]))
     return rows
 
 
