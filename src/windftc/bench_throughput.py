@@ -51,7 +51,7 @@ class Row:
 
     def __str__(self) -> str:
         mark = "" if self.ok is None else ("  met" if self.ok else "  NOT met")
-        return f"{self.label:62s} {self.value:46s} {self.target}{mark}"
+        return f"{self.label:56s} {self.value:50s} {self.target}{mark}"
 
 
 def _scenario(name: str, algorithm: Optional[str] = None, duration: Optional[float] = None):
@@ -66,12 +66,27 @@ def _scenario(name: str, algorithm: Optional[str] = None, duration: Optional[flo
 
 
 def best_run(sc, repeat: int = 2, keep: Sequence[str] = (), prune: bool = False):
-    """Fastest of ``repeat`` in-process runs (after a 1 s warm-up that loads the machine code)."""
+    """Fastest of ``repeat`` in-process runs (after a 1 s warm-up that loads the machine code).
+
+    Returns ``(SimResult, cpu_s)``: the run and the CPU time this process spent
+    in it, which a busy shared machine inflates far less than the wall time.
+    """
     from .sim import simulate
 
     simulate(sc.with_overrides(duration=min(1.0, sc.duration)), keep=keep, prune=prune)
-    return min((simulate(sc, keep=keep, prune=prune) for _ in range(max(1, repeat))),
-               key=lambda r: r.wall_time)
+    runs = []
+    for _ in range(max(1, repeat)):
+        c0 = time.process_time()
+        r = simulate(sc, keep=keep, prune=prune)
+        runs.append((r, time.process_time() - c0))
+    return min(runs, key=lambda rc: rc[0].wall_time)
+
+
+def _rate(r, cpu: float, per: str = "step") -> str:
+    """``wall x (us/step), CPU x``: real-time factor per wall and per CPU second."""
+    sim_s = r.steps * r.scenario.dt
+    return (f"{r.realtime_factor:7.0f}x ({r.wall_time / r.steps * 1e6:.2f} us/{per}), "
+            f"CPU {sim_s / cpu if cpu > 0 else float('inf'):.0f}x")
 
 
 def in_process_rows(repeat: int = 2) -> List[Row]:
@@ -84,14 +99,13 @@ def in_process_rows(repeat: int = 2) -> List[Row]:
     for algo in ("pi", "em_fopid"):
         sc = _scenario("thesis_ch4", algo)
         for prune, keep in ((False, ()), (True, SCORED)):
-            r = best_run(sc, repeat, keep, prune)
-            what = f"pruned to {'+'.join(keep)}" if prune else "all blocks"
-            rows.append(Row(f"in-process {sc.duration:g} s thesis_ch4, {algo}, {what}",
-                            f"{r.realtime_factor:8.0f}x ({r.wall_time / r.steps * 1e6:.2f} us/step)",
+            r, cpu = best_run(sc, repeat, keep, prune)
+            what = f"pruned ({', '.join(keep)})" if prune else "all blocks"
+            rows.append(Row(f"in-process {sc.duration:g} s thesis_ch4, {algo}, {what}", _rate(r, cpu),
                             f">= {TARGETS[algo]:.0f}x", r.realtime_factor >= TARGETS[algo]))
-    dw = 2000 * r.wall_time / 2 / 60
-    rows.append(Row("  -> DWPFA 2000 pruned EM-FOPID runs on 2 ideal threads",
-                    f"{dw:8.1f} min (projection, not a tuning run)", f"<= {TARGETS['dwpfa_min']:.0f} min",
+    dw = 2000 * cpu / 2 / 60
+    rows.append(Row("  -> DWPFA 2000 pruned EM-FOPID runs, 2 ideal cores",
+                    f"{dw:8.1f} min (from its CPU time; projection)", f"<= {TARGETS['dwpfa_min']:.0f} min",
                     dw <= TARGETS["dwpfa_min"]))
     return rows
 
@@ -113,14 +127,15 @@ def tuning_rows(n: int = 4, workers: int = 2) -> List[Row]:
     xs = [tuple(v * (1 + 0.01 * i) for v in base) for i in range(max(n, workers))]
     with Pool(workers) as pool:
         pool.map(lambda x: _one_eval(sc, keys, x), xs[:workers])  # each thread builds its loop
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         pool.map(lambda x: _one_eval(sc, keys, x), xs)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     per = wall / len(xs)
     dw = 2000 * per / 60
     camp = 45 * per
     return [Row(f"DWPFA EM-FOPID, 2000 x {sc.duration:g} s runs, {workers} threads",
-                f"{dw:8.1f} min projected ({len(xs) / wall:.2f} evals/s)",
+                f"{dw:8.1f} min projected ({len(xs) / wall:.2f} evals/s; "
+                f"{cpu / len(xs):.2f} CPU s each)",
                 f"<= {TARGETS['dwpfa_min']:.0f} min", dw <= TARGETS["dwpfa_min"]),
             Row("campaign thesis_ch4 5 seeds x 3 laws x 3 F7 (45 runs)",
                 f"{camp:8.1f} s projected from the same rate", f"<= {TARGETS['campaign_s']:.0f} s",
@@ -129,9 +144,8 @@ def tuning_rows(n: int = 4, workers: int = 2) -> List[Row]:
 
 def ch6_rows(repeat: int = 2) -> List[Row]:
     sc = _scenario("thesis_ch6_ase")
-    r = best_run(sc, repeat)
-    return [Row(f"in-process {sc.duration:g} s thesis_ch6_ase (5 kHz)",
-                f"{r.realtime_factor:8.1f}x ({r.wall_time / r.steps * 1e6:.2f} us/sample)",
+    r, cpu = best_run(sc, repeat)
+    return [Row(f"in-process {sc.duration:g} s thesis_ch6_ase (5 kHz)", _rate(r, cpu, "sample"),
                 f">= {TARGETS['ch6_ase']:.0f}x", r.realtime_factor >= TARGETS["ch6_ase"])]
 
 
@@ -210,7 +224,9 @@ def throughput_rows(cold: bool = True, tuning: bool = True, repeat: int = 2,
                     emit: Callable[[Row], None] = print) -> List[Row]:
     """Every row of the issue's table, each passed to ``emit`` as soon as it is measured."""
     rows: List[Row] = []
-    print("\nevaluation throughput (issue 19)")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"\nevaluation throughput (issue 19; load average {load:.1f} on {os.cpu_count()} cores: "
+          "wall-time rows are only comparable on an idle machine, CPU ones less affected)")
     steps = [lambda: in_process_rows(repeat)]
     if tuning:
         steps.append(tuning_rows)
