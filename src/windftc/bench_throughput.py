@@ -161,26 +161,46 @@ sc = _scenario(sys.argv[1], sys.argv[2] or None, 0.05)
 dia = scenario_diagram(sc)
 comps = build_components(sc, dia=dia)
 t2 = time.perf_counter()
-FusedLoop(dia, comps, sample_times(sc), ()).run_chunk(2)
+kernels = {}
+if sys.argv[3] == "1":  # compile each block's kernels alone (on copies, zero ports) to time them
+    from windftc_interfaces.component import port
+    ports = {k: port(k) for k in dia.vector_topics}
+    for b in dia.order():
+        c = comps[b.name]
+        arrs = [a.copy() for a in c.arrays()]
+        tk = time.perf_counter()
+        for fn, keys in ((c.output_kernel, (*b.inputs, *b.outputs)),
+                         (c.update_kernel if b.update_inputs else None, b.update_inputs)):
+            if fn is not None:
+                try:
+                    fn(0.0, *arrs, *(ports[x] for x in keys))
+                except ValueError:  # zero ports are not valid inputs of every kernel
+                    pass
+        kernels[b.name] = time.perf_counter() - tk
 t3 = time.perf_counter()
-print(json.dumps({"diagram": dia.name, "import": t1 - t0, "build": t2 - t1, "loop": t3 - t2,
-                  "total": t3 - t0}))
+FusedLoop(dia, comps, sample_times(sc), ()).run_chunk(2)
+t4 = time.perf_counter()
+print(json.dumps({"diagram": dia.name, "import": t1 - t0, "build": t2 - t1, "kernels": kernels,
+                  "loop": t4 - t3, "total": t4 - t0}))
 """
 
 
-def cold_start(scenario: str, algorithm: Optional[str] = None, python: str = sys.executable) -> dict:
+def cold_start(scenario: str, algorithm: Optional[str] = None, python: str = sys.executable,
+               per_block: bool = False) -> dict:
     """``{"cold": phases, "warm": phases}`` of one diagram's first run in a fresh interpreter.
 
     Cold: an empty temporary numba and windftc cache; warm: the same cache
-    again, as every later run on the machine finds it.
+    again, as every later run on the machine finds it.  ``per_block``: compile
+    each block's kernels separately first (phase ``kernels``, seconds per
+    block), so ``loop`` is the fused loop's own compile.
     """
     out = {}
     with tempfile.TemporaryDirectory(prefix="windftc-cold-") as d:
         env = dict(os.environ, NUMBA_CACHE_DIR=d, WINDFTC_CACHE=d)
         env.pop("NUMBA_DISABLE_JIT", None)
         for phase in ("cold", "warm"):
-            r = subprocess.run([python, "-c", _CHILD, scenario, algorithm or ""], env=env,
-                               capture_output=True, text=True)
+            r = subprocess.run([python, "-c", _CHILD, scenario, algorithm or "", str(int(per_block))],
+                               env=env, capture_output=True, text=True)
             if r.returncode != 0:
                 raise RuntimeError(f"cold-start child failed: {r.stderr.strip().splitlines()[-1:]}")
             out[phase] = json.loads(r.stdout.strip().splitlines()[-1])
@@ -190,15 +210,19 @@ def cold_start(scenario: str, algorithm: Optional[str] = None, python: str = sys
 def cold_rows(cases: Sequence = COLD) -> List[Row]:
     rows = []
     for scenario, algo in cases:
-        res = cold_start(scenario, algo)
+        res = cold_start(scenario, algo, per_block=True)
         c, w = res["cold"], res["warm"]
+        kern = sum(c["kernels"].values())
         rows.append(Row(f"cold start {c['diagram']} ({scenario}{', ' + algo if algo else ''})",
                         f"{c['total']:6.1f} s (import {c['import']:.1f}, blocks {c['build']:.1f}, "
-                        f"loop {c['loop']:.1f})", f"<= {TARGETS['cold_s']:.0f} s",
+                        f"kernels {kern:.1f}, loop {c['loop']:.1f})", f"<= {TARGETS['cold_s']:.0f} s",
                         c["total"] <= TARGETS["cold_s"]))
+        rows.append(Row("  kernels compiled per block [s]",
+                        " ".join(f"{k} {v:.1f}" for k, v in c["kernels"].items())))
         rows.append(Row("  warm start, same (on-disk cache)",
                         f"{w['total']:6.1f} s (import {w['import']:.1f}, blocks {w['build']:.1f}, "
-                        f"loop {w['loop']:.1f})", f"<= {TARGETS['cold_s']:.0f} s",
+                        f"kernels {sum(w['kernels'].values()):.1f}, loop {w['loop']:.1f})",
+                        f"<= {TARGETS['cold_s']:.0f} s",
                         w["total"] <= TARGETS["cold_s"]))
     return rows
 
