@@ -44,11 +44,13 @@ def _check(res, tol=1e-12, conditioned=1e-2):
 
 def test_em_fopid_memory_on_thesis_ch4():
     """The EM-FOPID derivative memory (30 s = 3000 taps) on the shipped scenario's speed error."""
-    from windftc.bench import _with_pitch
     from windftc.sim import simulate
     from windftc_faults.scenario import load_scenario
 
-    sc = _with_pitch(load_scenario("thesis_ch4"), "em_fopid").with_overrides(duration=90.0)
+    sc = load_scenario("thesis_ch4").with_overrides(duration=90.0)
+    ctl = dict(sc.controllers)
+    ctl["pitch"] = {**dict(ctl.get("pitch") or {}), "algorithm": "em_fopid"}
+    sc = sc.with_overrides(controllers=ctl)
     r = simulate(sc, keep=("estimates",))
     e = r.signals["estimates"].values[:, 4] - r.components["pitch_controller"].arrays()[1][1]
     tab, st = (a.copy() for a in r.components["pitch_controller"].arrays()[4:6])
