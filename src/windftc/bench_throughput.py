@@ -40,6 +40,8 @@ SCORED = ("truth", "cmd_pitch")
 #: One scenario (and pitch law) per compiled diagram: the cold-start rows.
 COLD = (("thesis_ch4", "pi"), ("thesis_ch4", "em_fopid"), ("thesis_ch5", None),
         ("thesis_ch6_ase", None))
+#: What :func:`warm` compiles: every shipped pitch law of chapter 4 and the other diagrams.
+WARM = (*COLD, ("thesis_ch4", "fopid"))
 
 
 @dataclass
@@ -227,8 +229,8 @@ def cold_rows(cases: Sequence = COLD) -> List[Row]:
     return rows
 
 
-def warm(cases: Sequence = COLD) -> List[str]:
-    """Compile every diagram's loop (full and pruned) into this machine's cache; returns diagram names."""
+def warm(cases: Sequence = WARM) -> List[str]:
+    """Compile every diagram's loop (ch4 also pruned) into this machine's cache; returns what was warmed."""
     from .fused import FusedLoop
     from .sim import build_components, sample_times, scenario_diagram
 
@@ -240,7 +242,7 @@ def warm(cases: Sequence = COLD) -> List[str]:
         if dia.name == "ch4":
             FusedLoop(dia, build_components(sc, dia=dia), sample_times(sc), SCORED,
                       prune=True).run_chunk(2)
-        done.append(dia.name)
+        done.append(dia.name + (f" ({algo})" if algo else ""))
     return done
 
 
