@@ -67,7 +67,8 @@ class ClosedLoop:
             comps[name] = build_component(self.diagram.block(name), self.sc, **dict(kw))
         for c in comps.values():
             c.reset()
-        loop = FusedLoop(self.diagram, comps, self.times, self.record)
+        # only the blocks on paths to what is recorded: an objective reads nothing else
+        loop = FusedLoop(self.diagram, comps, self.times, self.record, prune=True)
         rec = loop.run_chunk(len(self.times))
         from windftc_interfaces.contract import TOPICS
 
