@@ -55,10 +55,23 @@ def _diagram_and_parameters() -> list:
     for d in (diagram(n) for n in names):
         out += ["", f"## Diagram `{d.name}`", "",
                 "Generated from `windftc_control/windftc_control/diagrams.py`: the in-process"
-                " fused loop, the launcher, `demo.launch.py` and this table all come from it."
+                f" fused loop, the launcher, `windftc_control/launch/{d.name}.launch.py` and this"
+                " table all come from it. Started bare, each executable runs the scenario"
+                f" `{d.default_scenario}`."
                 " Rows are in evaluation order; the plant's update inputs close the loop.", "",
                 d.markdown()]
-    out += ["", "## Parameters", "",
+    out += ["", "## The block node", "",
+            "Every executable above is the one generic node `windftc_interfaces.blocknode.BlockNode`"
+            " (`main = block_main(\"<diagram>\", \"<block>\")`). Its ROS parameters are the block's"
+            " schema (below), each under one name, plus the block's *selections* (the law,"
+            " `algorithm`; an observer or controller `kind`) as read-only strings, and the node"
+            " parameters `scenario`, `expect_subscribers`, `max_catch_up`, `exit_on_done`,"
+            " `diagnostics_period`, `max_stamp_jump`. A start-up value (`-p`, a parameter file)"
+            " is passed to the block's factory and must arrive in the kernel's packed parameters,"
+            " else the node exits with one line naming it (status 2); `ros2 param set` on a live"
+            " parameter applies on the next sample, a read-only one is refused with its reason."
+            " `--set <block>.<param>=value` / the scenario's `blocks:` mapping take the same path.",
+            "", "## Parameters", "",
             "One schema entry per parameter (`windftc_interfaces.schema.Param`): the same"
             " entry validates YAML files and scenario overrides, declares the ROS parameter"
             " (range in its descriptor; `live` = applies on the next step via `ros2 param"
