@@ -159,7 +159,10 @@ def main(args) -> int:
     row("bag size", f"{size:7.1f} MB", f"<= {TARGETS['bag_mb']:.0f} MB", size <= TARGETS["bag_mb"])
 
     if args.graph_duration > 0:
-        _graph_bench(sc_full, args.graph_duration, out)
+        step_us = _graph_bench(sc_full, args.graph_duration, out)
+        from .bench_floor import floor_rows  # the per-hop limit of this machine (issue 17)
+
+        floor_rows({sc_full.diagram: step_us})
     from .study import studies
 
     for st in studies().values():  # each chapter's own rows
@@ -214,7 +217,7 @@ def wallclock_latency_bench(sc_full, window: float, out: Path, python: str = sys
     return res
 
 
-def _graph_bench(sc_full, duration: float, out: Path) -> None:
+def _graph_bench(sc_full, duration: float, out: Path) -> float:
     import yaml
 
     from .study import params_snapshot as _params
@@ -242,6 +245,7 @@ def _graph_bench(sc_full, duration: float, out: Path) -> None:
                  kv.get("publish us p50", "-"), kv.get("publish us p99", "-")))
     row(f"projected `make demo` ({sc_full.duration:g} s)",
          f"{sc_full.duration / rtf / 60:.1f} min stepping", "<= 4 min", sc_full.duration / rtf <= 240)
+    return stepping / g_sc.n_steps * 1e6
 
 
 def hop_timing(bagdir: Path) -> dict:
