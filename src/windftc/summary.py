@@ -86,6 +86,24 @@ def render(title: str, intro: Sequence[Tuple[str, str]], tables: Sequence[Table]
 
 
 # --------------------------------------------------------------------------- tables
+def write_page(out: Path, stem: str, title: str, intro: Sequence[Tuple[str, str]],
+               tables: Sequence["Table"], plots: Sequence[Path], data: Any,
+               notes: Sequence[str] = ()) -> Tuple[Path, Path]:
+    """Render and write ``<stem>.md``, ``<stem>.html`` and ``<json>`` of a report page.
+
+    ``stem`` ``summary`` writes ``metrics.json``, ``compare`` writes ``compare.json``.
+    """
+    import json
+
+    md, page = render(title, intro, tables, plots, out, notes)
+    md_path, html_path = out / f"{stem}.md", out / f"{stem}.html"
+    md_path.write_text(md)
+    html_path.write_text(page)
+    (out / ("metrics.json" if stem == "summary" else f"{stem}.json")).write_text(
+        json.dumps(data, indent=2, sort_keys=stem == "summary"))
+    return md_path, html_path
+
+
 def _flatten(v: Any, prefix: str = "") -> List[str]:
     if isinstance(v, Mapping):
         out: List[str] = []

@@ -7,7 +7,6 @@ the parameter snapshot, and the tunable pitch laws (Table 4-5, Sec. 4.5.2).
 """
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
@@ -15,7 +14,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 from windftc.metrics import SEED_PG_ERR_L2, compute_metrics, seed_reference
 from windftc.plots import make_plots, plot_compare
 from windftc.study import Study, Tunable, effective_params, plain
-from windftc.summary import Table, controllers_text, fmt, render, scenario_table
+from windftc.summary import Table, controllers_text, fmt, scenario_table, write_page
 
 from .tune import run_objective
 
@@ -109,11 +108,8 @@ def write_summary(run, metrics: Mapping[str, Any], plots: Sequence[Path], outdir
              "region III is where P_g,opt = P_r. ||.||_2 is the plain 2-norm of the sampled error "
              "vector, as the thesis reports it (seed l.2300)."]
     tables = [scenario_table(run)] + metric_tables(run, metrics)
-    md, page = render(f"windftc run report: {run.run_id}", intro, tables, plots, out, notes)
-    md_path, html_path = out / "summary.md", out / "summary.html"
-    md_path.write_text(md)
-    html_path.write_text(page)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True))
+    md_path, html_path = write_page(out, "summary", f"windftc run report: {run.run_id}", intro, tables, plots,
+                                    metrics, notes)
     return md_path, html_path
 
 
@@ -180,13 +176,9 @@ def compare(runs: Sequence, labels: Optional[Sequence[str]] = None, outdir=".",
     intro = [("runs", ", ".join(f"{lab} = {r.run_id}" for lab, r in zip(labels, runs))),
              ("scenario", (runs[0].scenario or {}).get("name", "?")),
              ("thesis values", ", ".join(f"{k} {v:.4e}" for k, v in SEED_PG_ERR_L2.items()))]
-    md, page = render("windftc comparison", intro,
+    md_path, html_path = write_page(out, "compare", "windftc comparison", intro,
                        [("Main metrics", header, [[r[k] for k in keys] for r in rows])],
-                       [plot], out)
-    md_path, html_path = out / "compare.md", out / "compare.html"
-    md_path.write_text(md)
-    html_path.write_text(page)
-    (out / "compare.json").write_text(json.dumps(rows, indent=2))
+                       [plot], rows)
     return {"rows": rows, "md": md_path, "html": html_path, "plots": [plot]}
 
 

@@ -8,11 +8,10 @@ from .metrics import COMPARE_KEYS, SEED_ETA, metric_rows, compute_metrics_ch5, r
 
 def report_ch5(run, outdir, plots: bool = True, **_metric_kw) -> Dict[str, Any]:
     """Metrics, plots and summary of one ch5 run (``windftc report`` on a ch5 bag)."""
-    import json
     from pathlib import Path
 
     from .plots import make_plots_ch5
-    from windftc.summary import controllers_text, render, scenario_table
+    from windftc.summary import controllers_text, scenario_table, write_page
 
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
@@ -30,21 +29,17 @@ def report_ch5(run, outdir, plots: bool = True, **_metric_kw) -> Dict[str, Any]:
              "Cp_max at the true effective wind (eq. ENERGIES__S1_). Tracking statistics skip the first "
              f"{m['settle_s']:g} s; 'after' is from the F2 onset on."]
     tables = [scenario_table(run), ("Chapter-5 metrics", ("metric", "value", "unit"), metric_rows(m))]
-    md, page = render(f"windftc run report: {run.run_id}", intro, tables, pngs, out, notes)
-    md_path, html_path = out / "summary.md", out / "summary.html"
-    md_path.write_text(md)
-    html_path.write_text(page)
-    (out / "metrics.json").write_text(json.dumps(m, indent=2, sort_keys=True))
+    md_path, html_path = write_page(out, "summary", f"windftc run report: {run.run_id}", intro, tables, pngs,
+                                    m, notes)
     return {"metrics": m, "plots": pngs, "md": md_path, "html": html_path}
 
 
 def compare_ch5(runs, labels=None, outdir=".") -> Dict[str, Any]:
     """Side-by-side table of ch5 runs (e.g. SMC vs SOFTSMC vs FNTSMC) with the seed's efficiencies."""
-    import json
     from pathlib import Path
 
     from .plots import plot_compare_ch5
-    from windftc.summary import render
+    from windftc.summary import write_page
 
     if labels is None or list(labels) == [r.run_id for r in runs]:
         labels = [run_label(r) for r in runs]
@@ -65,10 +60,6 @@ def compare_ch5(runs, labels=None, outdir=".") -> Dict[str, Any]:
     plot = plot_compare_ch5(runs, labels, out / "compare_ch5.png")
     intro = [("runs", ", ".join(f"{lab} = {r.run_id}" for lab, r in zip(labels, runs))),
              ("scenario", (runs[0].scenario or {}).get("name", "?"))]
-    md, page = render("windftc chapter-5 comparison", intro,
-                       [("Main metrics", header, [[r[k] for k in keys] for r in rows])], [plot], out)
-    md_path, html_path = out / "compare.md", out / "compare.html"
-    md_path.write_text(md)
-    html_path.write_text(page)
-    (out / "compare.json").write_text(json.dumps(rows, indent=2))
+    md_path, html_path = write_page(out, "compare", "windftc chapter-5 comparison", intro,
+                       [("Main metrics", header, [[r[k] for k in keys] for r in rows])], [plot], rows)
     return {"rows": rows, "md": md_path, "html": html_path, "plots": [plot]}

@@ -8,11 +8,10 @@ from .metrics import COMPARE_KEYS, RELEASE_GRACE, fmt4 as _f, metric_rows, compu
 
 def report_ch6(run, outdir, plots: bool = True, **_metric_kw) -> Dict[str, Any]:
     """Metrics, plots and summary of one ch6 run (``windftc report`` on a ch6 bag)."""
-    import json
     from pathlib import Path
 
     from .plots import make_plots_ch6
-    from windftc.summary import controllers_text, render
+    from windftc.summary import controllers_text, write_page
 
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
@@ -33,11 +32,8 @@ def report_ch6(run, outdir, plots: bool = True, **_metric_kw) -> Dict[str, Any]:
     tables = [("F3 windows and detection", ("channel", "kind", "value", "start (s)", "end (s)", "delay (ms)",
                                             "flagged fraction", "release (ms)", "wrong-axis samples"), wrows),
               ("Chapter-6 metrics", ("metric", "value", "unit"), metric_rows(m))]
-    md, page = render(f"windftc run report: {run.run_id}", intro, tables, pngs, out, notes)
-    md_path, html_path = out / "summary.md", out / "summary.html"
-    md_path.write_text(md)
-    html_path.write_text(page)
-    (out / "metrics.json").write_text(json.dumps(m, indent=2, sort_keys=True))
+    md_path, html_path = write_page(out, "summary", f"windftc run report: {run.run_id}", intro, tables, pngs,
+                                    m, notes)
     return {"metrics": m, "plots": pngs, "md": md_path, "html": html_path}
 
 
@@ -45,11 +41,10 @@ def report_ch6(run, outdir, plots: bool = True, **_metric_kw) -> Dict[str, Any]:
 
 def compare_ch6(runs, labels=None, outdir=".") -> Dict[str, Any]:
     """Side-by-side table of ch6 runs (e.g. FSMC, FTSMC+ASE, FTSMC+SMO)."""
-    import json
     from pathlib import Path
 
     from .plots import plot_compare_ch6
-    from windftc.summary import render
+    from windftc.summary import write_page
 
     if labels is None or list(labels) == [r.run_id for r in runs]:
         labels = [run_label(r) for r in runs]
@@ -68,9 +63,5 @@ def compare_ch6(runs, labels=None, outdir=".") -> Dict[str, Any]:
     intro = [("runs", ", ".join(f"{lab} = {r.run_id}" for lab, r in zip(labels, runs))),
              ("scenario", ", ".join(sorted({str((r.scenario or {}).get("name", "?")) for r in runs})))]
     table_rows = [[(_f(r[k]) if isinstance(r[k], float) else r[k]) for k in keys] for r in rows]
-    md, page = render("windftc chapter-6 comparison", intro, [("Main metrics", header, table_rows)], [plot], out)
-    md_path, html_path = out / "compare.md", out / "compare.html"
-    md_path.write_text(md)
-    html_path.write_text(page)
-    (out / "compare.json").write_text(json.dumps(rows, indent=2))
+    md_path, html_path = write_page(out, "compare", "windftc chapter-6 comparison", intro, [("Main metrics", header, table_rows)], [plot], rows)
     return {"rows": rows, "md": md_path, "html": html_path, "plots": [plot]}
