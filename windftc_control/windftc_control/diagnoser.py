@@ -93,7 +93,7 @@ from windftc_interfaces.contract import DEG, SENSOR_CHANNELS, TOPICS
 from windftc_interfaces.schema import Param, ParamSchema
 from windftc_plant.aero import rotor_torque, torque_constant
 from windftc_plant.converter import converter_decay, converter_step
-from windftc_plant.pitch import pitch_coefficients, pitch_rk4
+from windftc_plant.pitch import pitch_coefficients, pitch_rk4, pitch_switch
 
 from .schemas import required_fields
 
@@ -191,6 +191,10 @@ DIAGNOSER_PARAMS = ParamSchema([
           doc="a blade's two sensors agree when |beta_m1 - beta_m2| < k sqrt(2) sigma and its EWMA "
               "is within k of its std; the CUSUMs pause otherwise (a sensor fault is no actuator "
               "evidence)"),
+    Param("pitch_benchmark", False, kind="bool",
+          doc="bank models in the benchmark realisation (turbine pitch.realisation): a member whose "
+              "CUSUM is 0 restarts from the nominal tf2ss state (its angle w2_m/w2_0 times the "
+              "nominal's)", live=False, read_only_reason="from the turbine file"),
 ], "fault_diagnoser")
 
 _I = DIAGNOSER_PARAMS.index
@@ -198,8 +202,8 @@ _I = DIAGNOSER_PARAMS.index
  P_N, P_ETA, P_BR, P_BG, P_R, P_RHO, P_WF, P_SIGB, P_SIGT, P_AP, P_KP, P_CAP, P_NP, P_NISO,
  P_AGLR, P_KGLR, P_TAUDT, P_THRF, P_NDT, P_FMIN, P_AC, P_KC, P_NC, P_NREL, P_NWARM, P_ACC_P, P_ACC_C,
  P_APPLIED, P_ETAG, P_SIGWG, P_SIGP, P_CNU, P_CH, P_WGMIN, P_HLLR, P_HISO, P_HBACK, P_APAIR,
- P_KCONS) = range(53)
-assert DIAGNOSER_PARAMS.numeric[P_KCONS] == "k_consistent" and len(DIAGNOSER_PARAMS.numeric) == 53
+ P_KCONS, P_PBENCH) = range(54)
+assert DIAGNOSER_PARAMS.numeric[P_PBENCH] == "pitch_benchmark" and len(DIAGNOSER_PARAMS.numeric) == 54
 
 _S = [c.name for c in SENSOR_CHANNELS]
 assert _S[:6] == ["beta1_m1", "beta2_m1", "beta3_m1", "beta1_m2", "beta2_m2", "beta3_m2"]
@@ -404,6 +408,18 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
             g = state[D_LC + i * MAX_MODELS + m]
             if g > gbest:
                 gbest, mg = g, m
+        if params[P_PBENCH] != 0.0:
+            # benchmark realisation: the fault switches C with the tf2ss state shared, so the
+            # hypothesis "member m starts now" is the nominal state seen through C_m.  A member
+            # with no evidence (CUSUM at 0, the CUSUM's change-time estimate is now) restarts
+            # from there; with evidence it runs on from its own change time.
+            w20 = params[P_W0] * params[P_W0]
+            for m in range(1, n_models):
+                if state[D_LC + i * MAX_MODELS + m] == 0.0:
+                    wn, ze = _model_point(params, m)
+                    o = D_MOD + 2 * (i * MAX_MODELS + m)
+                    state[o], state[o + 1] = pitch_switch(state[o0], state[o0 + 1], w20, wn * wn,
+                                                          1.0, rate, lo, hi)
         if s2 > 0.0 and mg > 0 and state[D_FLAG + i] != 0.0:
             # end of the fault: the reverse CUSUM (nominal better than the leading member)
             # above h_back clears the blade's LLR statistics
@@ -662,8 +678,25 @@ def _turbine_values(scenario) -> Tuple[Dict[str, Any], Tuple[float, ...]]:
             "radius": tp.radius, "air_density": tp.air_density, "eta_g": tp.eta_g,
             # noise statistics the thresholds are built from: the plant's own (Odgaard 2013)
             "sigma_beta_deg": math.degrees(tp.sigma_beta), "sigma_tau_g": tp.sigma_tau_g,
-            "sigma_omega_g": tp.sigma_omega_g, "sigma_p_g": tp.sigma_p_g}
+            "sigma_omega_g": tp.sigma_omega_g, "sigma_p_g": tp.sigma_p_g,
+            "pitch_benchmark": tp.pitch_realisation == "benchmark"}
     return vals, tuple(float(c) for c in tp.cp_coefficients)
+
+
+def _fault_model_values(scenario) -> Dict[str, float]:
+    """The F5/F6 end points of the scenario's pitch faults (the fault models a designer knows).
+
+    ``odgaard2013`` gives the pressure drop 5.73 / 0.45 and the air content 3.42 / 0.9
+    (the benchmark's data file), the thesis the reverse; without such a fault the
+    defaults hold.
+    """
+    out: Dict[str, float] = {}
+    keys = {"pitch_hydraulic": ("omega_n_hpd", "zeta_hpd"), "pitch_air": ("omega_n_hac", "zeta_hac")}
+    for f in getattr(scenario, "faults", ()):
+        if f.kind in keys:
+            kw, kz = keys[f.kind]
+            out[kw], out[kz] = f.faulty_point
+    return out
 
 
 def diagnoser_component(scenario, values: Optional[Mapping[str, Any]] = None,
@@ -677,7 +710,8 @@ def diagnoser_component(scenario, values: Optional[Mapping[str, Any]] = None,
         tv, cp = _turbine_values(scenario)
     except Exception:  # pragma: no cover - a turbine file without these keys
         tv, cp = {}, (0.5176, 116.0, 0.4, 5.0, 21.0, 0.0068, 0.08, 0.035)
-    cfg = DIAGNOSER_PARAMS.resolve(tv, load_diagnoser_file(), values, overrides,
+    cfg = DIAGNOSER_PARAMS.resolve(tv, _fault_model_values(scenario), load_diagnoser_file(), values,
+                                   overrides,
                                    file=getattr(scenario, "source", None), prefix="fault_diagnoser")
     cfg["dt"] = scenario.dt
     cfg["ftc_applied"] = bool(ftc_applied)

@@ -103,12 +103,35 @@ def _torque(controllers: Mapping[str, Any], dt: float, base: Optional[Path], fil
     return comp
 
 
+def turbine_noise(scenario) -> dict:
+    """The observer's noise sigmas (file units) from the scenario's turbine file, their home.
+
+    The plant draws its sensor noise from the same numbers, so a turbine file
+    with other noise (``odgaard2013_4p8mw.yaml``) moves the observer's
+    thresholds with it.
+    """
+    import math
+
+    from windftc_plant.factory import resolve_turbine_file
+    from windftc_plant.params import TurbineParams
+
+    tp = TurbineParams.load(resolve_turbine_file(scenario.turbine, _base(scenario)))
+    return {"sigma_beta_deg": math.degrees(tp.sigma_beta), "sigma_omega_r": tp.sigma_omega_r,
+            "sigma_omega_g": tp.sigma_omega_g}
+
+
+def observer_file_values(scenario) -> dict:
+    """``sensor_observer.yaml`` (or the scenario's observer file) with the turbine's noise sigmas."""
+    c = controllers_config(scenario.controllers, scenario.source)["observer"]
+    return {**load_observer_file(_path(c["params_file"], _base(scenario))), **turbine_noise(scenario)}
+
+
 def _observer(controllers: Mapping[str, Any], base: Optional[Path], file,
-              values: Optional[Mapping[str, Any]] = None):
+              values: Optional[Mapping[str, Any]] = None, noise: Optional[Mapping[str, Any]] = None):
     c = controllers_config(controllers, file)["observer"]
     if not c["enabled"]:
         return PassThroughObserverComponent()
-    cfg = {**load_observer_file(_path(c["params_file"], base)), **(values or {})}
+    cfg = {**load_observer_file(_path(c["params_file"], base)), **(noise or {}), **(values or {})}
     comp = SensorObserverComponent(OBSERVER_PARAMS.to_si(cfg))
     comp.reset()
     return comp
@@ -135,7 +158,8 @@ def torque_component(scenario, values: Optional[Mapping[str, Any]] = None) -> To
 
 def observer_component(scenario, values: Optional[Mapping[str, Any]] = None):
     """The scenario's sensor observer (or the pass-through one when disabled), reset."""
-    return _observer(scenario.controllers, _base(scenario), scenario.source, values)
+    return _observer(scenario.controllers, _base(scenario), scenario.source, values,
+                     turbine_noise(scenario))
 
 
 # ------------------------------------------------------------ tuple adapters
@@ -177,4 +201,5 @@ def build_observer(cfg: Mapping[str, Any], base: Optional[Path] = None, file=Non
 
 
 __all__ = ["SCHEMA", "controllers_config", "pitch_component", "torque_component", "observer_component",
+           "observer_file_values", "turbine_noise",
            "TupleStep", "build_pitch", "build_torque", "build_observer"]

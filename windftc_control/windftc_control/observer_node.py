@@ -8,7 +8,6 @@ live: a change applies on the next sample).
 """
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
@@ -16,8 +15,7 @@ from rcl_interfaces.msg import SetParametersResult
 from windftc_faults.scenario import load_scenario
 from windftc_interfaces.rosio import TransformNode, declare_schema, spin_node
 
-from .factory import _path, controllers_config, observer_component
-from .observer import load_observer_file
+from .factory import controllers_config, observer_component, observer_file_values
 from .schemas import OBSERVER_PARAMS
 
 
@@ -26,11 +24,10 @@ class SensorObserverNode(TransformNode):
         super().__init__("sensor_observer", "sensors", ("estimates", "fdi_flags"))
         self.declare_parameter("scenario", "thesis_ch4")
         sc = load_scenario(self.get_parameter("scenario").value)
-        base = Path(sc.source).parent if sc.source else None
         c = controllers_config(sc.controllers, sc.source)["observer"]
         values = None
         if c["enabled"]:
-            defaults = load_observer_file(_path(c["params_file"], base))
+            defaults = observer_file_values(sc)  # noise sigmas from the turbine file
             values = declare_schema(self, OBSERVER_PARAMS, defaults)
         self.observer = self.component = observer_component(sc, values)
         self._x = np.zeros(13)

@@ -39,6 +39,7 @@ pitch:                    # eq. GrindEQ__4-6_, Remark 4-2
   beta_min_deg: -3.0
   beta_max_deg: 90.0
   rate_max_deg_s: 8.0
+  realisation: physical   # angle and rate continuous across a pitch fault (windftc_plant.pitch)
 
 sensors:                  # Gaussian noise std. dev. (Odgaard et al. 2013)
   sigma_beta_deg: 0.2

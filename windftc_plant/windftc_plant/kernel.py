@@ -38,7 +38,7 @@ from .aero import rotor_torque, torque_constant
 from .converter import converter_decay, converter_step
 from .drivetrain import drivetrain_derivatives
 from .params import TURBINE_SCHEMA
-from .pitch import pitch_coefficients, pitch_rk4
+from .pitch import pitch_coefficients, pitch_rk4, pitch_switch
 from .wind import factor_lookup
 
 _TWO_PI = 2.0 * np.pi
@@ -75,6 +75,9 @@ PLANT_SCHEMA = TURBINE_SCHEMA + ParamSchema([
           read_only_reason="sets the tables"),
     Param("substeps", 1, "1", "integration substeps per dt", low=1, high=1000, kind="int",
           live=False, read_only_reason="sets the tables"),
+    Param("pitch_benchmark", 0, "1", "1: pitch.realisation = benchmark (tf2ss state shared "
+          "across a change of omega_n, windftc_plant.pitch), 0: physical", low=0, high=1, kind="int",
+          live=False, read_only_reason="set by the turbine file's pitch.realisation"),
 ], "plant")
 
 _I = PLANT_SCHEMA.index
@@ -86,7 +89,7 @@ P_ALPHA, P_ETA_G = _I("alpha_gc"), _I("eta_g")
 P_BETA_MIN, P_BETA_MAX, P_RATE = _I("beta_min_deg"), _I("beta_max_deg"), _I("rate_max_deg_s")
 P_SIG_BETA, P_SIG_WR, P_SIG_WG = _I("sigma_beta_deg"), _I("sigma_omega_r"), _I("sigma_omega_g")
 P_SIG_TG, P_SIG_PG, P_SIG_V = _I("sigma_tau_g"), _I("sigma_p_g"), _I("sigma_v_w")
-P_DT, P_SUBSTEPS = _I("dt"), _I("substeps")
+P_DT, P_SUBSTEPS, P_PITCH_BENCH = _I("dt"), _I("substeps"), _I("pitch_benchmark")
 assert [_I(f"C{i}") for i in range(1, 9)] == list(range(P_C, P_C + 8))
 
 
@@ -203,21 +206,34 @@ def advance(state, params, hub, shear, r1, r2, r3, tau_ref):
 
 
 @njit(cache=True)
-def set_plant_params(state, plant_params):
+def set_plant_params(state, params, plant_params):
     """Copy ``plant_params`` (omega_n1..3, zeta1..3, friction_factor, tau_g_offset) into the state.
 
+    A changed omega_n_i rescales blade i's (angle, rate) in the benchmark pitch
+    realisation (:func:`.pitch.pitch_switch`; ``params[P_PITCH_BENCH]``).
     ``tau_g_offset`` (fault 8) is added to the converter's output (state
     ``S_TAU_G`` stays the converter's own lagged torque): the generator torque
     that drives the drivetrain, its sensor and P_g carry the offset at once, as
-    in the benchmark's Simulink model."""
+    in the benchmark's Simulink model.  Returns whether a pitch angle jumped
+    (the cached aerodynamics are then stale: :func:`refresh_output`)."""
     for i in range(7):
         if not plant_params[i] > 0.0:
             raise ValueError("plant_params: omega_n, zeta and friction_factor must be > 0")
     if not abs(plant_params[7]) < 1e9:
         raise ValueError("plant_params: tau_g_offset must be finite")
+    bench = params[P_PITCH_BENCH]
+    lo, hi, rate = params[P_BETA_MIN], params[P_BETA_MAX], params[P_RATE]
+    jumped = False
+    for i in range(3):
+        w_old, w_new = state[S_OMEGA_N + i], plant_params[i]
+        b0 = state[S_BETA + i]
+        state[S_BETA + i], state[S_BETA_DOT + i] = pitch_switch(
+            b0, state[S_BETA_DOT + i], w_old * w_old, w_new * w_new, bench, rate, lo, hi)
+        jumped = jumped or state[S_BETA + i] != b0
     for i in range(7):
         state[S_OMEGA_N + i] = plant_params[i]
     state[S_TAU_OFFSET] = plant_params[7]
+    return jumped
 
 
 @njit(cache=True)
@@ -259,5 +275,6 @@ def plant_output(t, state, params, noise, hub, shear, out_sensors_raw, out_truth
 @njit(cache=True)
 def plant_update(t, state, params, noise, hub, shear, cmd_pitch, cmd_torque, plant_params):
     """Update kernel: apply ``plant_params`` and integrate t_k -> t_k+1 (commands held)."""
-    set_plant_params(state, plant_params)
+    if set_plant_params(state, params, plant_params):
+        refresh_output(state, params, shear, state[S_V_HUB])
     advance(state, params, hub, shear, cmd_pitch[0], cmd_pitch[1], cmd_pitch[2], cmd_torque[0])

@@ -24,6 +24,8 @@ from .aero import cp_max_search
 
 DEG = math.pi / 180.0
 DEFAULT_FILE = "benchmark_4p8mw.yaml"
+#: Values of ``pitch.realisation`` (index = the kernel's flag ``pitch_benchmark``).
+REALISATIONS = ("physical", "benchmark")
 
 _POS = 1e-12  # lower bound of the strictly positive constants
 
@@ -75,6 +77,12 @@ SECTIONS: Dict[str, ParamSchema] = {
            high=180.0, file_unit="deg", scale=DEG),
         _p("rate_max_deg_s", 8.0, "rad/s", "pitch rate limit (Remark 4-2)",
            file_unit="deg/s", scale=DEG),
+        Param("realisation", "physical", "1",
+              "state of the pitch model across a change of (omega_n, zeta): physical = angle and "
+              "rate continuous; benchmark = the Odgaard et al. model's tf2ss state shared, angle "
+              "jumps by omega_new^2/omega_old^2 (windftc_plant.pitch)",
+              kind="str", choices=REALISATIONS, live=False,
+              read_only_reason="turbine constant (edit the turbine file)"),
     ], "pitch"),
     "sensors": ParamSchema([
         _p("sigma_beta_deg", 0.2, "rad", "pitch sensor noise std. dev.", low=0.0,
@@ -94,7 +102,7 @@ TURBINE_SCHEMA = ParamSchema([p for sec in SECTIONS.values() for p in sec.values
 #: File key -> :class:`TurbineParams` field where they differ (the SI value).
 FIELD_OF: Dict[str, str] = {
     "beta_min_deg": "beta_min", "beta_max_deg": "beta_max", "rate_max_deg_s": "beta_rate_max",
-    "sigma_beta_deg": "sigma_beta",
+    "sigma_beta_deg": "sigma_beta", "realisation": "pitch_realisation",
 }
 
 
@@ -113,7 +121,10 @@ def _file_schema() -> Dict[str, Field]:
             out[name] = Field("list", length=len(sec), check=_check_cp,
                               doc="C1..C8 of eq. Equation_4_/Equation_6_")
         else:
-            out[name] = Field("dict", schema=sec.fields(required=True))
+            fields = sec.fields(required=True)
+            if name == "pitch":  # optional: turbine files older than issue 18 are physical
+                fields["realisation"] = sec["realisation"].field(required=False)
+            out[name] = Field("dict", schema=fields)
     return out
 
 
@@ -153,6 +164,7 @@ class TurbineParams:
     beta_min: float
     beta_max: float
     beta_rate_max: float
+    pitch_realisation: str
     sigma_beta: float
     sigma_omega_r: float
     sigma_omega_g: float
@@ -197,6 +209,7 @@ class TurbineParams:
                 continue
             for key, value in sec.to_si(d[name]).items():
                 kw[FIELD_OF.get(key, key)] = value
+        kw.setdefault("pitch_realisation", SECTIONS["pitch"]["realisation"].default)
         return cls(**kw, source=str(file) if file is not None else "<memory>")
 
     def si_values(self) -> Dict[str, float]:
@@ -224,7 +237,7 @@ class TurbineParams:
             naming the file and the offending dotted key.
         """
         path = Path(path) if path is not None else default_params_path()
-        return cls.from_dict(load_yaml(path), path)
+        return cls.from_dict(load_turbine_file(path), path)
 
     def replace(self, **changes) -> "TurbineParams":
         """Copy with some base fields changed (derived values recomputed)."""
@@ -233,6 +246,37 @@ class TurbineParams:
     def as_dict(self) -> Dict[str, Any]:
         """All fields (SI) as a plain dict, e.g. for recording with a run."""
         return dataclasses.asdict(self)
+
+
+def load_turbine_file(path: str | Path, _seen: Tuple[Path, ...] = ()) -> Any:
+    """A turbine file's mapping with its ``base:`` file merged underneath (not validated).
+
+    ``base: <file>`` (resolved next to the file, then among the shipped files)
+    names a turbine file whose sections this one overrides key by key, so a
+    variant (``odgaard2013_4p8mw.yaml``) states only what differs.
+    """
+    path = Path(path)
+    raw = load_yaml(path)
+    if not isinstance(raw, dict) or "base" not in raw:
+        return raw
+    raw = dict(raw)
+    name = raw.pop("base")
+    if not isinstance(name, str):
+        raise ConfigError(path, "base", f"expected a turbine file name, got {name!r}")
+    cand = path.parent / name
+    base_path = cand if cand.is_file() else config_path("windftc_plant", name)
+    if not base_path.is_file():
+        raise ConfigError(path, "base", f"no turbine file {name!r} next to it or shipped")
+    if base_path.resolve() in _seen + (path.resolve(),):
+        raise ConfigError(path, "base", f"{name!r} includes itself")
+    base = load_turbine_file(base_path, _seen + (path.resolve(),))
+    if not isinstance(base, dict):
+        raise ConfigError(base_path, "<root>", "expected a mapping")
+    out = dict(base)
+    for key, value in raw.items():
+        out[key] = ({**base[key], **value} if isinstance(value, dict) and isinstance(base.get(key), dict)
+                    else value)
+    return out
 
 
 def default_params_path() -> Path:

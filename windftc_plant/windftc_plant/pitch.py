@@ -15,6 +15,23 @@ the limits can never be exceeded, whatever the command:
 * after the step the velocity state is clipped to +-r (no wind-up) and the
   angle to [beta_min, beta_max], with the outward velocity zeroed at a stop.
 
+Two realisations of a change of (omega_n, zeta) (faults F5/F6, turbine key
+``pitch.realisation``), one compiled function :func:`pitch_switch`:
+
+* ``physical`` (default): the state (angle, rate) is continuous across the
+  change, as in a real hydraulic actuator;
+* ``benchmark``: the Odgaard et al. (2013) Simulink model realises the transfer
+  function with MATLAB ``tf2ss`` in controller-canonical form, ``x1' = -2 zeta
+  omega_n x1 - omega_n^2 x2 + beta_r``, ``x2' = x1``, ``beta = omega_n^2 x2``
+  (C = [0, omega_n^2]), and switches A, B, C together at the onset with the
+  integrator state x shared.  In (angle, rate) coordinates, ``beta = w2 x2``
+  and ``beta_dot = w2 x1``, so the switch multiplies both by
+  ``w2_new / w2_old``: the angle jumps by omega_f^2/omega_0^2 (0.266 for
+  5.73 vs 11.11 rad/s) at the onset and back at the end.  Between changes
+  the two realisations are the same ODE.  The switch acts where the new
+  parameters are applied (the plant update from t_k), one sample after the
+  Simulink model's output would show it.
+
 Below the limits the model is the linear 2nd-order system; omega_n h = 0.11
 at the nominal 11.11 rad/s and h = 0.01 s, so the RK4 error is ~1e-7.
 The four stage angles of each step are kept in :attr:`stage_beta` so that
@@ -102,6 +119,32 @@ def pitch_rk4(b0: float, v0: float, beta_ref: float, h: float, w2: float, c: flo
 
 
 @njit(cache=True)
+def pitch_switch(b: float, v: float, w2_old: float, w2_new: float, benchmark: float, r: float,
+                 lo: float, hi: float):
+    """State ``(beta, beta_dot)`` after omega_n^2 changes from ``w2_old`` to ``w2_new``.
+
+    ``benchmark`` = 0: physical realisation, state unchanged.  Otherwise the
+    tf2ss state is shared: both scale by ``w2_new / w2_old`` (module
+    docstring), then the angle is clipped to ``[lo, hi]`` and the rate to
+    ``+-r`` as after every step (outward rate zeroed at a stop).
+    """
+    if benchmark == 0.0 or w2_new == w2_old:
+        return b, v
+    g = w2_new / w2_old
+    b *= g
+    v = min(max(v * g, -r), r)
+    if b >= hi:
+        b = hi
+        if v > 0.0:
+            v = 0.0
+    elif b <= lo:
+        b = lo
+        if v < 0.0:
+            v = 0.0
+    return b, v
+
+
+@njit(cache=True)
 def pitch_coefficients(omega_n: float, zeta: float):
     """``(omega_n^2, 2 zeta omega_n)`` of eq. ``GrindEQ__4-6_``."""
     return omega_n * omega_n, 2.0 * zeta * omega_n
@@ -118,12 +161,17 @@ class PitchActuator:
         Angle limits (rad).
     rate_max : float
         Rate limit (rad/s), symmetric.
+    realisation : {'physical', 'benchmark'}
+        What :meth:`set_dynamics` does to the state (module docstring).
     """
 
     def __init__(self, omega_n: float, zeta: float, beta_min: float, beta_max: float,
-                 rate_max: float):
+                 rate_max: float, realisation: str = "physical"):
         if not beta_min < beta_max or rate_max <= 0.0:
             raise ValueError("need beta_min < beta_max and rate_max > 0")
+        if realisation not in ("physical", "benchmark"):
+            raise ValueError(f"realisation must be 'physical' or 'benchmark', got {realisation!r}")
+        self.benchmark = realisation == "benchmark"
         self.omega_n0 = float(omega_n)
         self.zeta0 = float(zeta)
         self.beta_min = float(beta_min)
@@ -135,6 +183,7 @@ class PitchActuator:
     # ---------------------------------------------------------------- state
     def reset(self, beta: float = 0.0, beta_dot: float = 0.0) -> None:
         """Restore nominal dynamics and set the state (clipped to the limits)."""
+        self.beta = self.beta_dot = 0.0
         self.set_dynamics(self.omega_n0, self.zeta0)
         b = min(max(float(beta), self.beta_min), self.beta_max)
         r = self.rate_max
@@ -143,9 +192,16 @@ class PitchActuator:
         self.stage_beta = (b, b, b, b)
 
     def set_dynamics(self, omega_n: float, zeta: float) -> None:
-        """Change omega_n and zeta (actuator faults F5/F6 act through this)."""
+        """Change omega_n and zeta (actuator faults F5/F6 act through this).
+
+        In the benchmark realisation the state scales by the ratio of the
+        omega_n^2 (:func:`pitch_switch`)."""
         if not (omega_n > 0.0 and zeta > 0.0):
             raise ValueError(f"omega_n and zeta must be > 0, got {omega_n}, {zeta}")
+        if hasattr(self, "_w2"):
+            self.beta, self.beta_dot = pitch_switch(
+                self.beta, self.beta_dot, self._w2, float(omega_n) * float(omega_n), float(self.benchmark),
+                self.rate_max, self.beta_min, self.beta_max)
         self.omega_n = float(omega_n)
         self.zeta = float(zeta)
         self._w2, self._2zw = pitch_coefficients(self.omega_n, self.zeta)

@@ -44,7 +44,7 @@ from .aero import Aerodynamics
 from .converter import GeneratorConverter
 from .drivetrain import TwoMassDrivetrain
 from .kernel import PLANT_SCHEMA
-from .params import TurbineParams
+from .params import REALISATIONS, TurbineParams
 from .pitch import PitchActuator
 from .sensors import noise_table
 from .wind import WindField
@@ -200,7 +200,8 @@ class TurbineComponent(Component):
         self.aero = Aerodynamics(p.radius, p.air_density, p.cp_coefficients)
         self._mean_factor = self.wind.mean_factor()
         self._params = PLANT_SCHEMA.pack({**p.si_values(), "dt": self.dt,
-                                          "substeps": self.substeps})
+                                          "substeps": self.substeps,
+                                          "pitch_benchmark": REALISATIONS.index(p.pitch_realisation)})
         self._state = np.zeros(K.N_STATE)
         self._shear = self.wind.shear_table
         self._gen = np.random.default_rng(self.seed)
@@ -342,7 +343,7 @@ class BenchmarkTurbine:
         self.seed, self.dt, self.substeps = c.seed, c.dt, c.substeps
         self.aero = c.aero
         self._pitch = tuple(PitchActuator(p.omega_n, p.zeta, p.beta_min, p.beta_max,
-                                          p.beta_rate_max) for _ in range(3))
+                                          p.beta_rate_max, p.pitch_realisation) for _ in range(3))
         self._converter = GeneratorConverter(p.alpha_gc, p.eta_g)
         self._drivetrain = TwoMassDrivetrain.from_params(p)
         self._raw, self._tru = port("sensors_raw"), port("truth")
@@ -445,7 +446,10 @@ class BenchmarkTurbine:
             raise ValueError(f"expected {K.N_PLANT_PARAMS} plant parameters, got {len(pp)}")
         if not all(x > 0.0 for x in pp[:7]):
             raise ValueError(f"omega_n, zeta and friction factor must be > 0, got {pp}")
-        self.component.state[K.S_OMEGA_N:K.S_TAU_OFFSET + 1] = pp
+        c = self.component
+        if K.set_plant_params(c.state, c.arrays()[1], np.asarray(pp, dtype=np.float64)):
+            c.refresh()
+            self._ver += 1
         self._pp = pp
 
     # ------------------------------------------------------------ dynamics
