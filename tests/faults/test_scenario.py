@@ -24,7 +24,7 @@ def test_shipped_scenarios_all_load():
         assert sc.name == name
         assert sc.duration == 4400.0 and sc.dt == 0.01 and sc.n_steps == 440000
         assert sc.wind == {"profile": "thesis_ch4_4400s.csv", "shear_tower_shadow": True}
-        assert sc.turbine == "benchmark_4p8mw.yaml"
+        assert sc.turbine == ("odgaard2013_4p8mw.yaml" if name == "odgaard2013" else "benchmark_4p8mw.yaml")
         assert sc.controllers == {"pitch": {"algorithm": "pi"}}
         assert isinstance(sc.seed, int)
     assert load_scenario("fault_free").faults == ()
@@ -54,16 +54,66 @@ def test_thesis_ch4_is_table_4_1():
     assert f7.kind == "drivetrain_friction" and f7.severity == 0.5
 
 
-def test_odgaard2013_times_and_classes():
+def test_odgaard2013_is_the_benchmark_data_file():
+    """Every fault, window and sensor noise std of odgaard2013 against FDIBenchMarkData.m (issue 18).
+
+    Numbers of the data file ([A] in docs/seed-notes.md); its sigma_* are variances of the
+    model's Random Number blocks, so the plant's std must be their square roots.
+    """
     sc = load_scenario("odgaard2013")
     assert _windows(sc, "F1") == [(2000, 2100)]
-    assert _windows(sc, "F2") == [(2300, 2400)] and sc.faults_of("F2")[0].gain == 1.2
+    f1 = sc.faults_of("F1")[0]
+    assert (f1.kind, f1.targets, f1.value) == ("sensor_fixed", ("beta1_m1",), pytest.approx(math.radians(5)))
+    f2 = sc.faults_of("F2")[0]
+    assert (f2.kind, f2.targets, f2.gain, f2.start, f2.end) == ("sensor_gain", ("beta2_m2",), 1.2, 2300, 2400)
     f3 = sc.faults_of("F3")[0]
-    assert (f3.targets, f3.value, f3.start) == (("beta3_m1",), pytest.approx(math.radians(10)), 2600)
+    assert (f3.targets, f3.value, f3.start, f3.end) == (("beta3_m1",), pytest.approx(math.radians(10)), 2600, 2700)
     assert _windows(sc, "F4") == [(1000, 1100), (1000, 1100), (1500, 1600)]
     fixed = [f for f in sc.faults_of("F4") if f.kind == "sensor_fixed"][0]
     assert fixed.targets == ("omega_r_m1",) and fixed.value == 1.4  # rad/s: no degree conversion
-    assert _windows(sc, "F5") == [(2900, 3000)] and _windows(sc, "F6") == [(3500, 3600)]
+    gains = {f.targets[0]: f.gain for f in sc.faults_of("F4") if f.kind == "sensor_gain"}
+    assert gains == {"omega_r_m2": 1.1, "omega_g_m2": 0.9}
+    # fault 6: actuator 2, abrupt, xi2 = 0.45, omega_n2 = 5.73
+    (f5,) = sc.faults_of("F5")
+    assert (f5.blade, f5.severity, f5.faulty_point, f5.start, f5.end, f5.ramp, f5.ramp_out) == (
+        2, 1.0, (5.73, 0.45), 2900, 3000, 0.0, 0.0)
+    # fault 7: actuator 3, xi3 = 0.9, omega_n3 = 3.42, 30 s ramp from 3400 s, 40 s, 30 s back
+    (f6,) = sc.faults_of("F6")
+    assert (f6.blade, f6.severity, f6.faulty_point, f6.start, f6.end, f6.ramp, f6.ramp_out) == (
+        3, 1.0, (3.42, 0.9), 3400, 3500, 30.0, 30.0)
+    # the file's ramp (0:1/3000:2999/3000) reaches j/3000 at the j-th sample after the start
+    assert f6.activation(3400 + 1234 * 0.01) == pytest.approx(1234 / 3000, abs=1e-9)
+    assert f6.activation(3450.0) == 1.0 and f6.activation(3499.99) == pytest.approx(1 / 3000, abs=1e-9)
+    (f8,) = sc.faults_of("F8")
+    assert (f8.kind, f8.value, f8.start, f8.end) == ("converter_offset", 100.0, 3800, 3900)
+    (f7,) = sc.faults_of("F7")
+    assert (f7.start, f7.end) == (4000, 4200)
+    # sensor noise std = sqrt(file sigma), and the tf2ss pitch realisation
+    from windftc_plant.factory import resolve_turbine_file
+    from windftc_plant.params import TurbineParams
+
+    tp = TurbineParams.load(resolve_turbine_file(sc.turbine))
+    file_sigma = {"sigma_beta": (0.2, math.radians(1)), "sigma_omega_r": (0.004 * 2 * math.pi, 1.0),
+                  "sigma_omega_g": (0.05, 1.0), "sigma_tau_g": (90.0, 1.0), "sigma_p_g": (1e3, 1.0)}
+    for key, (variance, unit) in file_sigma.items():
+        assert getattr(tp, key) == pytest.approx(math.sqrt(variance) * unit, rel=2e-5), key
+    assert (math.degrees(tp.sigma_beta), tp.sigma_omega_r, tp.sigma_omega_g, tp.sigma_tau_g,
+            tp.sigma_p_g) == pytest.approx((0.4472, 0.1585, 0.2236, 9.4868, 31.62), rel=3e-4)
+    assert tp.pitch_realisation == "benchmark"
+    # everything else is the thesis' turbine
+    base = TurbineParams.load()
+    same = {k: v for k, v in base.as_dict().items()
+            if not k.startswith("sigma_") and k not in ("pitch_realisation", "source")}
+    assert {k: tp.as_dict()[k] for k in same} == same
+    assert base.pitch_realisation == "physical"
+
+
+def test_thesis_ch4_keeps_the_thesis_pitch_faults():
+    sc = load_scenario("thesis_ch4")
+    (f5,) = sc.faults_of("F5")
+    (f6,) = sc.faults_of("F6")
+    assert (f5.blade, f5.faulty_point, f5.start) == (2, (3.42, 0.9), 2900)
+    assert (f6.blade, f6.faulty_point, f6.start, f6.end) == (3, (5.73, 0.45), 3500, 3600)
 
 
 def test_overrides_severity_and_shorter_duration():

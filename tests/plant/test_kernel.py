@@ -241,8 +241,8 @@ def test_plant_component_from_a_scenario():
     sc = load_scenario("thesis_ch4").with_overrides(duration=2.0)
     comp = plant_component(sc)
     assert comp.n_samples == sc.n_steps + 1 and comp.dt == sc.dt and comp.seed == sc.seed
-    assert comp.SCHEMA.numeric == tuple(TURBINE_SCHEMA.numeric) + ("dt", "substeps")
-    assert len(comp.params) == len(comp.SCHEMA)
+    assert comp.SCHEMA.numeric == tuple(TURBINE_SCHEMA.numeric) + ("dt", "substeps", "pitch_benchmark")
+    assert len(comp.params) == len(comp.SCHEMA.numeric)  # the str pitch.realisation is the int flag
     assert comp.params[comp.SCHEMA.index("beta_max_deg")] == comp.turbine_params.beta_max
     tb = build_plant(sc.turbine, sc.wind, sc.seed, sc.dt, sc.source)
     assert all(np.array_equal(a, b[:len(a)]) for a, b in zip(comp.arrays(), tb.component.arrays()))

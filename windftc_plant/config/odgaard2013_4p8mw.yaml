@@ -14,9 +14,9 @@ pitch:
   realisation: benchmark
 
 sensors:                  # standard deviation = sqrt(file sigma)
-  sigma_beta_deg: 0.4472  # l.128 sigma_Beta=0.2 [deg^2]
-  sigma_omega_r: 0.1585   # l.116 sigma_omega_r=0.004*2*pi = 0.02513 [(rad/s)^2]
-  sigma_omega_g: 0.2236   # l.119 sigma_omega_g=0.05 [(rad/s)^2]
+  sigma_beta_deg: 0.44721 # l.128 sigma_Beta=0.2 [deg^2]
+  sigma_omega_r: 0.15853  # l.116 sigma_omega_r=0.004*2*pi = 0.02513 [(rad/s)^2]
+  sigma_omega_g: 0.22361  # l.119 sigma_omega_g=0.05 [(rad/s)^2]
   sigma_tau_g: 9.4868     # l.122 sigma_tau_g=90 [(N m)^2]
-  sigma_p_g: 31.62        # l.125 sigma_P_g=1e3 [W^2]
-  sigma_v_w: 0.7071       # l.113 sigma_vm=0.5 [(m/s)^2]; its mean offset m_vw=1.5 m/s (l.112) is not modelled
+  sigma_p_g: 31.623       # l.125 sigma_P_g=1e3 [W^2]
+  sigma_v_w: 0.70711      # l.113 sigma_vm=0.5 [(m/s)^2]; its mean offset m_vw=1.5 m/s (l.112) is not modelled
