@@ -1,18 +1,19 @@
-"""FDI table over all benchmark faults and the passive / active / none comparison (issue 12).
+"""FDI table of the benchmark faults on both pitch realisations (issues 12, 18).
 
 ``python -m windftc.fdi_report [--out reports/fdi] [--seeds 5] [--duration S]`` runs, in
-process (fused loop):
+process (fused loop), ``odgaard2013`` (the benchmark data file's nine faults and the
+benchmark model's sensor noise) on both pitch realisations (:data:`REALISATIONS`:
+``benchmark`` = the model's tf2ss state switch, ``physical`` = continuous angle), with
+the PI and the EM-FOPID pitch laws, over wind seeds 1..``--seeds``; and prints the FDI
+table: detection and isolation delay per fault (median and range over the seeds),
+false alarms and misses against the benchmark requirement (:data:`windftc.metrics.REQUIREMENT_TS`),
+with the known-signal bound (:func:`pitch_detectability`) beside each pitch fault for
+the realisation it applies to.  Markdown + JSON in ``--out``.
 
-* ``odgaard2013`` and ``thesis_ch4`` with the three accommodation modes
-  (:data:`MODES`): ``none`` = PI pitch law, no active accommodation; ``passive``
-  = EM-FOPID alone (the thesis' robustness-based FTC); ``active`` = EM-FOPID
-  in the ``ch4_ftc`` diagram with the diagnoser's accommodation on;
-* ``fault_free`` over wind seeds (false alarms of every flag);
-
-and writes the FDI table (detection and isolation delay per fault window,
-false alarms, missed detections, against the benchmark requirement) and the
-fault-window metrics (``||P_g - P_g,opt||_2``, speed RMS, pitch travel) as
-Markdown + JSON.
+``--accommodation`` runs the issue-12 comparison instead: ``odgaard2013`` and
+``thesis_ch4`` in the three accommodation modes (:data:`MODES`: ``none`` = PI,
+``passive`` = EM-FOPID, ``active`` = EM-FOPID in ``ch4_ftc`` with the diagnoser's
+accommodation) with the fault-window metrics, and ``fault_free`` over wind seeds.
 """
 from __future__ import annotations
 
@@ -41,11 +42,23 @@ RECORD = ("truth", "fdi_flags", "fdi_actuator", "fdi_ident", "fault_state", "cmd
 GRACE_S = 5.0
 
 
+#: Pitch realisation -> turbine file of the odgaard2013 runs (the same sensor noise, the
+#: benchmark model's; only ``pitch.realisation`` differs).
+REALISATIONS: Mapping[str, str] = {
+    "benchmark": "odgaard2013_4p8mw.yaml",
+    "physical": "odgaard2013_physical_4p8mw.yaml",
+}
+#: Pitch laws of the FDI table: label -> accommodation mode (its law, plain ch4 diagram).
+LAWS: Mapping[str, str] = {"PI": "none", "EM-FOPID": "passive"}
+
+
 def _scenario(name_or_sc, mode: str, seed: Optional[int] = None,
-              duration: Optional[float] = None) -> Scenario:
+              duration: Optional[float] = None, turbine: Optional[str] = None) -> Scenario:
     from .campaign import wind_for_seed
 
     sc = load_scenario(name_or_sc) if isinstance(name_or_sc, str) else name_or_sc
+    if turbine is not None:
+        sc = sc.with_overrides(turbine=turbine)
     if seed is not None:
         sc = sc.with_overrides(seed=seed, wind=wind_for_seed(sc.wind, seed))
     if duration is not None:
@@ -250,6 +263,96 @@ def window_metrics(sc: Scenario, rec: Mapping[str, np.ndarray]) -> List[Dict[str
     return out
 
 
+# ------------------------------------------------------------------ the table on both realisations
+def realisation_runs(seeds: Sequence[int], realisations: Sequence[str] = tuple(REALISATIONS),
+                     laws: Sequence[str] = tuple(LAWS), duration: Optional[float] = None,
+                     scenario: str = "odgaard2013", log=print) -> Dict[str, Any]:
+    """FDI table and pitch bounds of ``scenario`` per (realisation, law, seed)."""
+    out: Dict[str, Any] = {}
+    for real in realisations:
+        for law in laws:
+            for seed in seeds:
+                t0 = time.time()
+                sc = _scenario(scenario, LAWS[law], seed=seed, duration=duration,
+                               turbine=REALISATIONS[real])
+                rec = run_mode(sc, LAWS[law])
+                out.setdefault(real, {}).setdefault(law, {})[int(seed)] = {
+                    "fdi": fdi_table(sc, rec), "bounds": detectability_bounds(sc, rec),
+                    "wall_s": time.time() - t0}
+                tab = out[real][law][int(seed)]["fdi"]
+                log(f"{scenario} {real} {law} seed {seed}: {time.time() - t0:.1f} s, false alarms "
+                    f"{tab['false_alarms_total']}, missed {tab['missed']}", flush=True)
+    return out
+
+
+def _stat(xs: Sequence[Optional[float]]) -> str:
+    got = sorted(x for x in xs if x is not None)
+    if not got:
+        return f"none in {len(xs)}/{len(xs)}"
+    med = float(np.median(got))
+    rng = f" [{got[0]:.2f}, {got[-1]:.2f}]" if len(got) > 1 else ""
+    miss = f", none in {len(xs) - len(got)}/{len(xs)}" if len(got) < len(xs) else ""
+    return f"{med:.2f}{rng}{miss}"
+
+
+def _row_key(r: Mapping[str, Any]) -> Tuple[str, str, float]:
+    return (r["id"], str(r["target"]), float(r["start"]))
+
+
+def realisation_markdown(runs: Mapping[str, Any]) -> str:
+    """One table per realisation: every fault window, both laws, over the seeds."""
+    lines = []
+    for real, by_law in runs.items():
+        laws = list(by_law)
+        seeds = list(next(iter(by_law.values())))
+        lines.append(f"### `odgaard2013`, pitch realisation `{real}` ({REALISATIONS[real]}), "
+                     f"wind seeds {seeds[0]}-{seeds[-1]}\n")
+        lines.append("Delays in s from the onset: median [min, max] over the seeds; 'met' = runs "
+                     "whose isolation delay is within the requirement.\n")
+        head = "| fault | target | window (s) | requirement (s) |"
+        sep = "|---|---|---|---|"
+        for law in laws:
+            head += f" {law} detection | {law} isolation | {law} met |"
+            sep += "---|---|---|"
+        lines += [head, sep]
+        first = by_law[laws[0]][seeds[0]]["fdi"]["faults"]
+        for r0 in first:
+            key = _row_key(r0)
+            req = r0["requirement_s"]
+            row = (f"| {r0['id']} | {r0['target']} | {r0['start']:g}-{r0['end']:g} | "
+                   f"{'-' if req is None else f'{req:g}'} |")
+            for law in laws:
+                rows = [next(r for r in by_law[law][s]["fdi"]["faults"] if _row_key(r) == key)
+                        for s in seeds]
+                met = [r["meets_requirement"] for r in rows]
+                row += (f" {_stat([r['detection_delay_s'] for r in rows])} |"
+                        f" {_stat([r['isolation_delay_s'] for r in rows])} |"
+                        f" {'-' if req is None else f'{sum(bool(m) for m in met)}/{len(rows)}'} |")
+            lines.append(row)
+        lines.append("")
+        for law in laws:
+            fa = {s: by_law[law][s]["fdi"]["false_alarms_total"] for s in seeds}
+            ms = {s: by_law[law][s]["fdi"]["missed"] for s in seeds}
+            detail = {s: by_law[law][s]["fdi"]["false_alarms"] for s in seeds if fa[s]}
+            lines.append(f"* {law}: false alarms {sum(fa.values())} over {len(seeds)} runs"
+                         f"{' ' + str(detail) if detail else ''}; missed detections {sum(ms.values())}")
+        lines.append("\nKnown-signal bound within the requirement (`pitch_detectability`, the best "
+                     f"detector at false-alarm probability {BOUND_ALPHA:g}), this realisation:\n")
+        lines.append("| fault | law | samples | deflection d: median [min, max] | best-case P_D: min-max |")
+        lines.append("|---|---|---|---|---|")
+        for fid in ("F5", "F6"):
+            for law in laws:
+                bs = [b for s in seeds for b in by_law[law][s]["bounds"] if b["id"] == fid]
+                if not bs:
+                    continue
+                d = sorted(b["deflection"] for b in bs)
+                pd = sorted(b["best_case_pd"] for b in bs)
+                lines.append(f"| {fid} blade {bs[0]['blade']} | {law} | {bs[0]['samples']} | "
+                             f"{np.median(d):.2f} [{d[0]:.2f}, {d[-1]:.2f}] | {pd[0]:.2g}-{pd[-1]:.2g} |")
+        lines.append("")
+    return "\n".join(lines) + "\n"
+
+
 # ------------------------------------------------------------------ main
 def _fmt(x, nd=2):
     return "-" if x is None else (f"{x:.{nd}f}" if isinstance(x, float) else str(x))
@@ -302,13 +405,31 @@ def markdown(results: Mapping[str, Any]) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m windftc.fdi_report", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="reports/fdi")
+    ap.add_argument("--seeds", type=int, default=5, help="wind seeds 1..N")
+    ap.add_argument("--duration", type=float, default=None, help="shorten every run (s)")
+    ap.add_argument("--realisations", default=",".join(REALISATIONS))
+    ap.add_argument("--laws", default=",".join(LAWS))
+    ap.add_argument("--accommodation", action="store_true",
+                    help="the issue-12 accommodation comparison instead (--scenarios, --modes)")
     ap.add_argument("--scenarios", default="odgaard2013,thesis_ch4")
     ap.add_argument("--modes", default="none,passive,active")
-    ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--ff-duration", type=float, default=None)
     a = ap.parse_args(argv)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
+    if not a.accommodation:
+        bad = [x for x in a.realisations.split(",") if x not in REALISATIONS] + \
+              [x for x in a.laws.split(",") if x not in LAWS]
+        if bad:
+            print(f"fdi_report: unknown realisation/law {bad} (known: {list(REALISATIONS)}, {list(LAWS)})")
+            return 2
+        runs = realisation_runs(range(1, a.seeds + 1), a.realisations.split(","), a.laws.split(","),
+                                a.duration)
+        (out / "fdi_realisations.json").write_text(json.dumps(runs, indent=1))
+        text = realisation_markdown(runs)
+        (out / "fdi_realisations.md").write_text(text)
+        print(text)
+        return 0
     results: Dict[str, Any] = {"scenarios": {}}
     for name in [s for s in a.scenarios.split(",") if s]:
         results["scenarios"][name] = {}

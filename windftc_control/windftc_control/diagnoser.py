@@ -55,7 +55,8 @@ Converter (F8)
     noise).  Fast path: a two-sided CUSUM (``cusum_drift_conv``,
     ``cusum_h_conv``) of the *structured* power residual, the smaller of the
     two encoders' normalised residuals when they agree in sign (an offset moves
-    both, a faulty encoder, F4, one).  Slow path and offset estimate: the
+    both, a faulty encoder, F4, one), or of ``tau_g_m``'s residual when that
+    sensor is the quieter (the benchmark model's own noise, issue 18).  Slow path and offset estimate: the
     EWMA (``alpha_conv``) of the inverse-variance mean residual; F8 when it
     exceeds ``k_conv`` of its std for ``n_conv`` samples.
 
@@ -511,6 +512,11 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
         z1 = r1 / math.sqrt(sp * sp + s21)
         if z0 * z1 > 0.0:
             z_s = z0 if abs(z0) < abs(z1) else z1
+        # the fast path runs on the quieter torque measurement: with the benchmark model's own
+        # noise (sigma_tau_g 9.5 N m, omega_g 0.22 rad/s) that is tau_g,m, which no encoder
+        # fault touches; with the thesis' (90 N m, 0.05 rad/s) the power
+        if params[P_SIGT] * params[P_SIGT] < sp * sp + min(s20, s21):
+            z_s = (x[10] - tm) / params[P_SIGT]
         # offset estimate: inverse-variance mean of tau_g,m's residual and the encoders' mean
         # when they agree (the power noise is common, only the speed noise differs), else
         # the encoder closer to tau_g,m (a faulty encoder is thousands of N m off)
