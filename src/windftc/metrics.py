@@ -359,10 +359,12 @@ def actuator_flag(w: Mapping[str, Any]) -> Optional[str]:
     return None
 
 
-#: Detection-time requirements of the benchmark per fault class, in samples of Ts = 0.01 s
-#: (Odgaard, Stoustrup & Kinnaert 2009/2013: sensor faults 10 Ts, pressure drop 8 Ts, air
-#: content 600 Ts, converter offset 3 Ts, none for the drivetrain).  RECALLED, not verified:
-#: no source reachable here prints them (docs/seed-notes.md, docs/fdi.md).
+#: Detection-time requirements of the benchmark per fault class, in samples of Ts = 0.01 s,
+#: the one home of these numbers: sensor faults 10 Ts, pressure drop 8 Ts, air content
+#: 600 Ts, converter offset 3 Ts, none for the drivetrain.  RECALLED from the 2013 paper
+#: (Odgaard, Stoustrup & Kinnaert, IEEE TCST 21(4)), NOT VERIFIED: its table could not be
+#: read here, and the benchmark's data file ([A] in docs/seed-notes.md) states none.
+#: Keyed by the thesis class the report scores (benchmark 6 -> F5, 7 -> F6, 8 -> F8).
 REQUIREMENT_TS: Dict[str, Optional[int]] = {
     "F1": 10, "F2": 10, "F3": 10, "F4": 10, "F5": 8, "F6": 600, "F7": None, "F8": 3,
 }

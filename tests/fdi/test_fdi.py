@@ -8,24 +8,45 @@ from windftc_faults.models import FaultSpec
 from windftc_faults.scenario import load_scenario
 from windftc_interfaces.contract import layout
 
-from windftc.fdi_report import (_scenario, detectability_bounds, fdi_table, pitch_detectability, run_mode,
-                                window_metrics)
+from windftc.fdi_report import (REALISATIONS, _scenario, detectability_bounds, fdi_table,
+                                pitch_detectability, run_mode, window_metrics)
 
-#: Our stated delays (s, from the fault onset) on the benchmark scenario, PI pitch law.
-#: F6 is introduced with a 30 s ramp (benchmark fault 7): the delay counts from the ramp start.
+#: Our stated delays (s, from the fault onset), benchmark faults on the thesis' turbine
+#: (physical pitch realisation, the thesis' noise), PI pitch law.  F6 is introduced with a
+#: 30 s ramp (benchmark fault 7): the delay counts from the ramp start.
 STATED_DELAY_S = {"F1": 0.1, "F2": 0.1, "F3": 0.1, "F4": 0.1, "F5": 1.5, "F6": 35.0, "F7": 10.0,
                   "F8": 0.03}
 #: The same under EM-FOPID (passive): its smoother commands excite the actuators less.
 STATED_DELAY_EM_FOPID_S = {**STATED_DELAY_S, "F5": 5.0, "F6": 40.0}
-#: Benchmark requirements our diagnoser meets; F5 and F6 are shown unattainable below.
+#: Benchmark requirements our diagnoser meets there; F5 and F6 are shown unattainable below.
 MET_REQUIREMENT = {"F1", "F2", "F3", "F4", "F8"}
+#: odgaard2013 as shipped (benchmark realisation and noise), PI: the delays we state.
+STATED_DELAY_BENCHMARK_S = {"F5": 1.0, "F6": 35.0, "F7": 10.0, "F8": 0.03}
+THESIS_TURBINE = "benchmark_4p8mw.yaml"
 
 
 @pytest.fixture(scope="module")
 def odgaard():
+    """The benchmark's nine faults on the thesis' turbine (physical realisation, thesis noise)."""
+    sc = _scenario("odgaard2013", "none", turbine=THESIS_TURBINE)
+    rec = run_mode(sc, "none")
+    return sc, rec, fdi_table(sc, rec)
+
+
+@pytest.fixture(scope="module")
+def benchmark():
+    """odgaard2013 as shipped: the benchmark realisation and the benchmark model's noise."""
     sc = _scenario("odgaard2013", "none")
     rec = run_mode(sc, "none")
     return sc, rec, fdi_table(sc, rec)
+
+
+@pytest.fixture(scope="module")
+def physical():
+    """odgaard2013 with the same noise on the physical-state actuators."""
+    sc = _scenario("odgaard2013", "none", turbine=REALISATIONS["physical"])
+    rec = run_mode(sc, "none", record=("truth", "cmd_pitch"))
+    return sc, rec
 
 
 def test_fault8_offset_reaches_the_measured_torque():
@@ -58,7 +79,7 @@ def test_every_fault_class_detected_and_isolated_within_stated_delay(odgaard):
 
 
 def test_every_fault_detected_and_isolated_under_em_fopid():
-    sc = _scenario("odgaard2013", "passive")
+    sc = _scenario("odgaard2013", "passive", turbine=THESIS_TURBINE)
     tab = fdi_table(sc, run_mode(sc, "passive"))
     for r in tab["faults"]:
         assert r["detected"] and r["isolated"], r
@@ -66,17 +87,49 @@ def test_every_fault_detected_and_isolated_under_em_fopid():
     assert tab["false_alarms_total"] == 0 and tab["missed"] == 0
 
 
-def test_f5_f6_requirements_unattainable_by_any_detector(odgaard):
+def test_f5_f6_requirements_unattainable_by_any_detector(odgaard, physical):
     """The known-signal bound: even a detector told the fault's onset and parameters could not
-    meet 8 Ts (F5) or 600 Ts (F6) with the benchmark's pitch-sensor noise (docs/fdi.md)."""
-    sc, rec, tab = odgaard
-    bounds = {b["id"]: b for b in detectability_bounds(sc, rec)}
-    assert set(bounds) == {"F5", "F6"}
-    for b in bounds.values():
-        assert b["best_case_pd"] < 1e-3, b
-    # the bound's nominal model is the plant's own: no fault, no residual
-    quiet = pitch_detectability(sc, rec, blade=2, start=2800.0, n_samples=600)
-    assert quiet["residual_rms_deg"] < 1e-9
+    meet 8 Ts (F5) or 600 Ts (F6) on the physical-state plant, with the thesis' pitch-sensor
+    noise or the benchmark model's (docs/fdi.md)."""
+    for sc, rec in (odgaard[:2], physical):
+        bounds = {b["id"]: b for b in detectability_bounds(sc, rec)}
+        assert set(bounds) == {"F5", "F6"}
+        for b in bounds.values():
+            assert b["best_case_pd"] < 1e-3, (sc.turbine, b)
+        # the bound's nominal model is the plant's own: no fault, no residual
+        quiet = pitch_detectability(sc, rec, blade=2, start=2800.0, n_samples=600)
+        assert quiet["residual_rms_deg"] < 1e-9
+
+
+def test_f5_requirement_attainable_in_the_benchmark_realisation(benchmark, physical):
+    """The tf2ss state switch makes blade 2's angle jump to (5.73/11.11)^2 of itself at the onset
+    of fault 6: within 8 samples the known-signal deflection is large enough for P_D ~ 1."""
+    sc, rec, _ = benchmark
+    b = {x["id"]: x for x in detectability_bounds(sc, rec)}["F5"]
+    assert b["samples"] == 8 and b["best_case_pd"] > 0.99, b
+    p = {x["id"]: x for x in detectability_bounds(*physical)}["F5"]
+    assert b["deflection"] > 10.0 * p["deflection"], (b, p)
+    # the jump itself, on the true angle, and back at the end
+    names = layout("truth")
+    t, beta2 = rec["t"], rec["truth"][:, names.index("beta2")]
+    k = int(np.flatnonzero(t >= 2900.0 - 1e-9)[0])
+    assert beta2[k + 1] == pytest.approx(beta2[k] * (5.73 / 11.11) ** 2, abs=np.radians(0.2))
+
+
+def test_benchmark_realisation_actuator_and_system_faults_isolated(benchmark):
+    """odgaard2013 as shipped: F5 = fault 6 (5.73, 0.45) and F6 = fault 7 (3.42, 0.9) are
+    isolated as their class (the diagnoser takes the end points from the scenario), F7, F8 too."""
+    sc, rec, tab = benchmark
+    rows = {r["id"]: r for r in tab["faults"] if r["id"] in STATED_DELAY_BENCHMARK_S}
+    assert set(rows) == set(STATED_DELAY_BENCHMARK_S)
+    for fid, r in rows.items():
+        assert r["detected"] and r["isolated"], r
+        assert r["isolation_delay_s"] <= STATED_DELAY_BENCHMARK_S[fid], r
+    assert rows["F8"]["meets_requirement"], rows["F8"]  # on tau_g,m, 9.5 N m noise
+    ident = rec["fdi_ident"]
+    k = int(np.flatnonzero(rec["t"] >= 2990.0)[0])
+    wn, ze = ident[k, layout("fdi_ident").index("omega_n2")], ident[k, layout("fdi_ident").index("zeta2")]
+    assert (wn, ze) == pytest.approx((5.73, 0.45), rel=1e-9)
 
 
 def test_fault8_acts_on_the_converter_output_at_once():
@@ -99,9 +152,12 @@ def test_no_false_alarm_fault_free_five_wind_seeds():
         assert tab["false_alarms_total"] == 0, (seed, tab["false_alarms"])
 
 
+@pytest.mark.parametrize("turbine", [None, REALISATIONS["benchmark"]])
 @pytest.mark.parametrize("kind,cls,other", [("pitch_hydraulic", "F5", "F6"), ("pitch_air", "F6", "F5")])
-def test_f5_and_f6_told_apart_on_the_same_blade(kind, cls, other):
+def test_f5_and_f6_told_apart_on_the_same_blade(kind, cls, other, turbine):
     base = load_scenario("tune_region3")
+    if turbine:  # the benchmark realisation and noise: the bank restarts members at CUSUM 0
+        base = base.with_overrides(turbine=turbine)
     sc = base.with_overrides(faults=[FaultSpec(cls, kind, 150.0, 250.0, blade=2, severity=1.0)])
     rec = run_mode(sc, "none", record=("truth", "fdi_flags", "fdi_actuator", "fdi_ident"))
     fa, t = rec["fdi_actuator"], rec["t"]
@@ -118,11 +174,11 @@ def test_f5_and_f6_told_apart_on_the_same_blade(kind, cls, other):
     assert (wn, ze) == pytest.approx((3.42, 0.9) if cls == "F5" else (5.73, 0.45), rel=1e-9)
 
 
-@pytest.mark.parametrize("name", ["odgaard2013", "thesis_ch4"])
-def test_accommodation_never_worse_than_passive_in_fault_windows(name):
+@pytest.mark.parametrize("name, turbine", [("odgaard2013", THESIS_TURBINE), ("thesis_ch4", None)])
+def test_accommodation_never_worse_than_passive_in_fault_windows(name, turbine):
     got = {}
     for mode in ("passive", "active"):
-        sc = _scenario(name, mode)
+        sc = _scenario(name, mode, turbine=turbine)
         got[mode] = window_metrics(sc, run_mode(sc, mode))
     for p, a in zip(got["passive"], got["active"]):
         assert (p["id"], p["start"]) == (a["id"], a["start"])

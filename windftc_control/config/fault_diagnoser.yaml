@@ -12,9 +12,9 @@
 #   statistic (min over the two sensors of a blade): see docs/fdi.md.
 #   converter (F8): tau_g,m (sigma 90 N*m) and P_g,m / (eta_g omega_g,m) (sigma ~ 11 N*m
 #   near rated from sigma_p_g = 1 kW and sigma_omega_g = 0.05 rad/s) are two torque
-#   sensors.  Fast path: CUSUM (drift 1.5, level 5 sigmas) of the structured power
+#   sensors.  Fast path: CUSUM (drift 1.5, level 8 sigmas) of the structured power
 #   residual (the smaller of the two encoders' when they agree in sign: an encoder
-#   fault moves one only).  Slow path and offset estimate: EWMA (alpha_conv = 0.02)
+#   fault moves one only), or of tau_g,m's when it is the quieter (benchmark noise).  Slow path and offset estimate: EWMA (alpha_conv = 0.02)
 #   of the inverse-variance mean residual, threshold k_conv = 6 of its std (~5 N*m
 #   near rated; the benchmark offset is 100 N*m).
 #   friction factor estimate (tau_dt = 5 s, two EWMA stages): fault-free
@@ -40,7 +40,7 @@ accommodate_converter: false
 alpha_glr: 0.002
 k_glr: 0.3
 cusum_drift_conv: 1.5
-cusum_h_conv: 5.0
+cusum_h_conv: 8.0       # >= 2e11 samples between false alarms per side (Siegmund); 5 gave one in 2.2e6 (issue 18)
 omega_g_min: 10.0
 h_llr: 25.0              # bank LLR CUSUM level: >= exp(25)/24 = 3e9 samples between false alarms per turbine
 h_iso: 10.0              # F5 vs F6: latched at a log-likelihood lead of 10 (22000 : 1)

@@ -346,6 +346,7 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
     ag = params[P_AGLR]
     for i in range(3):
         o0 = D_MOD + 2 * (i * MAX_MODELS)
+        was_flagged = state[D_FLAG + i] != 0.0
         r0 = x[i] - state[o0]
         r1 = x[i + 3] - state[o0]
         q00 = min(r0 * r0 / sig2, cap)  # nominal model, sensor 1 and 2 (no heap array per step)
@@ -411,12 +412,13 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
                 gbest, mg = g, m
         if params[P_PBENCH] != 0.0:
             # benchmark realisation: the fault switches C with the tf2ss state shared, so the
-            # hypothesis "member m starts now" is the nominal state seen through C_m.  A member
-            # with no evidence (CUSUM at 0, the CUSUM's change-time estimate is now) restarts
-            # from there; with evidence it runs on from its own change time.
+            # hypothesis "member m starts now" is the nominal state seen through C_m.  Until
+            # the blade is flagged, a member with no evidence (CUSUM at 0, the CUSUM's
+            # change-time estimate is now) restarts from there; with evidence, or once the
+            # blade is flagged, it runs on (a ramped fault is then followed to its end point).
             w20 = params[P_W0] * params[P_W0]
             for m in range(1, n_models):
-                if state[D_LC + i * MAX_MODELS + m] == 0.0:
+                if state[D_LC + i * MAX_MODELS + m] == 0.0 and state[D_FLAG + i] == 0.0:
                     wn, ze = _model_point(params, m)
                     o = D_MOD + 2 * (i * MAX_MODELS + m)
                     state[o], state[o + 1] = pitch_switch(state[o0], state[o0 + 1], w20, wn * wn,
@@ -446,6 +448,20 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
                 state[D_FLAG + i] = 1.0
         else:
             state[D_ON + i] = 0.0
+        if params[P_PBENCH] != 0.0 and not was_flagged and state[D_FLAG + i] != 0.0:
+            # benchmark realisation, flag just raised: the members stop restarting and start
+            # from the state of the member nearest the measured angle, so the isolation
+            # evidence compares their dynamics, not the restart transients of the members
+            # that did not fit (the CUSUMs, capped, do not rank the leaders)
+            ob, e_min = o0, 1e300
+            for m in range(1, n_models):
+                o = D_MOD + 2 * (i * MAX_MODELS + m)
+                if (xm - state[o]) ** 2 < e_min:
+                    ob, e_min = o, (xm - state[o]) ** 2
+            for m in range(1, n_models):
+                o = D_MOD + 2 * (i * MAX_MODELS + m)
+                state[o] = state[ob]
+                state[o + 1] = state[ob + 1]
         _hold(state, i, evid or (state[D_FLAG + i] != 0.0 and (jn > 0.5 * (1.0 + params[P_KP])
                                                                  or lb > 0.5 * params[P_KGLR]
                                                                  or (hl > 0.0 and gbest > 0.5 * hl))), n_rel)
@@ -462,13 +478,20 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
             # best by h_iso in log-likelihood accumulated since the flag rose (the CUSUMs'
             # pre-fault excursions would bias the comparison)
             g5, g6 = -1e300, -1e300
+            m_top, g_top = 0, -1e300
             for m in range(1, n_models):
                 g = state[D_LA + i * MAX_MODELS + m]
+                if g > g_top:
+                    m_top, g_top = m, g
                 if m <= ng:
                     g5 = max(g5, g)
                 else:
                     g6 = max(g6, g)
-            if abs(g5 - g6) > params[P_HISO]:
+            # benchmark realisation: the angle scales with omega_n^2 alone, so while a ramped
+            # fault passes the grid the member of either class nearest in omega_n^2 leads; the
+            # class is latched once an end point (f = 1, the faults the data file defines) leads
+            at_end = params[P_PBENCH] == 0.0 or m_top == ng or m_top == 2 * ng
+            if at_end and abs(g5 - g6) > params[P_HISO]:
                 state[D_CLS + i] = 1.0 if g5 > g6 else 2.0
         elif hl <= 0.0 and cls != 0.0 and state[D_CLS + i] == 0.0:  # latched until the flag clears
             if cls == state[D_CAND + i]:
