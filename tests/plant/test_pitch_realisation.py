@@ -131,3 +131,22 @@ def test_kernel_jumps_at_the_onset_and_equals_the_tuple_api(params):
         tb.apply_params((W0, wn2, W0, Z0, z2, Z0, 1.0 + 0.5 * (k > 100), 100.0 * (k > 200)))
         tb.step((bb, bb + 2e-3, bb), comp.operating_point["tau_g"])
     assert np.array_equal(np.array(rows), b[:, truth])
+
+
+def test_turbine_file_base_and_realisation_errors_name_file_and_key(tmp_path):
+    from windftc_interfaces.config import ConfigError
+    from windftc_plant.params import TurbineParams
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("base: benchmark_4p8mw.yaml\npitch: {realisation: hydraulic}\n")
+    with pytest.raises(ConfigError) as e:
+        TurbineParams.load(bad)
+    assert "bad.yaml" in str(e.value) and "pitch.realisation" in str(e.value)
+    loop = tmp_path / "loop.yaml"
+    loop.write_text("base: loop.yaml\n")
+    with pytest.raises(ConfigError, match="base"):
+        TurbineParams.load(loop)
+    good = tmp_path / "good.yaml"
+    good.write_text("base: benchmark_4p8mw.yaml\nsensors: {sigma_tau_g: 9.0}\n")
+    p = TurbineParams.load(good)
+    assert p.sigma_tau_g == 9.0 and p.sigma_p_g == 1000.0 and p.pitch_realisation == "physical"
