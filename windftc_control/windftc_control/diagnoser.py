@@ -31,6 +31,14 @@ Pitch actuators (F5, F6), eq. ``GrindEQ__4-6_``
     Isolation: the LLRs accumulated since the flag rose; the class (F5 or F6)
     whose best member leads the other class' best by ``h_iso`` is latched, and
     that member's (omega_n, zeta) are the identified parameters.
+    End points: those of the scenario's pitch faults (``omega_nf``/``zeta_f``), else
+    the defaults.  Benchmark pitch realisation (``pitch_benchmark``, the turbine's
+    ``pitch.realisation``; :mod:`windftc_plant.pitch`): the fault switches C with the
+    tf2ss state shared, so until the blade is flagged a member whose CUSUM is 0
+    restarts every sample from the nominal state seen through its own C (angle and
+    rate times omega_m^2/omega_0^2: the hypothesis "the fault starts now"); when the
+    flag rises every member starts from the member nearest the measured angle and
+    runs on, and the class is latched only while an end point (f = 1) leads.
     Slow path kept beside it: the EWMA of the nominal statistic above
     ``k_pitch`` for ``n_pitch`` samples.  With ``h_llr`` = 0 (the LLR test off)
     the earlier tests run instead: also the best EWMA likelihood ratio above
@@ -193,9 +201,9 @@ DIAGNOSER_PARAMS = ParamSchema([
               "is within k of its std; the CUSUMs pause otherwise (a sensor fault is no actuator "
               "evidence)"),
     Param("pitch_benchmark", False, kind="bool",
-          doc="bank models in the benchmark realisation (turbine pitch.realisation): a member whose "
-              "CUSUM is 0 restarts from the nominal tf2ss state (its angle w2_m/w2_0 times the "
-              "nominal's)", live=False, read_only_reason="from the turbine file"),
+          doc="bank models in the benchmark realisation (turbine pitch.realisation): until the blade "
+              "is flagged a member whose CUSUM is 0 restarts from the nominal tf2ss state (its angle "
+              "w2_m/w2_0 times the nominal's)", live=False, read_only_reason="from the turbine file"),
 ], "fault_diagnoser")
 
 _I = DIAGNOSER_PARAMS.index
