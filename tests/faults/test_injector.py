@@ -83,7 +83,7 @@ def test_fault_free_passes_everything_through():
     inj = thesis()
     sens, params, state = inj.step(10.0, RAW)
     assert sens == RAW
-    assert params == (OMEGA_N0,) * 3 + (ZETA0,) * 3 + (1.0, 0.0)
+    assert params == (OMEGA_N0,) * 3 + (ZETA0,) * 3 + (1.0, 0.0, 1.0)
     assert state == (0.0,) * len(FAULT_IDS)
     for key, v in (("sensors", sens), ("plant_params", params), ("fault_state", state)):
         assert check_vector(key, v) is None

@@ -36,7 +36,7 @@ RAW = tuple(
 
 
 # ------------------------------------------------------------------ reference
-def reference(specs, t, raw=RAW, omega_n0=OMEGA_N0, zeta0=ZETA0):
+def reference(specs, t, raw=RAW, omega_n0=OMEGA_N0, zeta0=ZETA0, eta_dt0=0.97):
     """Outputs at ``t`` straight from the formulas of models.py (windows in start order)."""
     s = list(raw)
     state = [0.0] * len(FAULT_IDS)
@@ -45,6 +45,7 @@ def reference(specs, t, raw=RAW, omega_n0=OMEGA_N0, zeta0=ZETA0):
     pitch = False
     fric = 1.0
     offset = 0.0
+    eff = 1.0
     for spec in sorted(specs, key=lambda x: x.start):
         if not (spec.start - TIME_EPS <= t < spec.end - TIME_EPS):
             continue
@@ -61,6 +62,8 @@ def reference(specs, t, raw=RAW, omega_n0=OMEGA_N0, zeta0=ZETA0):
             fric += a * spec.severity
         elif spec.kind == "converter_offset":
             offset += a * spec.value
+        elif spec.kind == "drivetrain_efficiency":  # eta_dt = value at a = 1
+            eff += a * (spec.value / eta_dt0 - 1.0)
         else:  # eq. GrindEQ__4-FF1_ with f = a * severity, superposed
             f = a * spec.severity
             wf, zf = spec.faulty_point
@@ -70,7 +73,7 @@ def reference(specs, t, raw=RAW, omega_n0=OMEGA_N0, zeta0=ZETA0):
             pitch = True
     wn = [math.sqrt(x) for x in w2] if pitch else [omega_n0] * 3
     ze = [z / w for z, w in zip(zw, wn)] if pitch else [zeta0] * 3
-    return tuple(s), tuple(wn + ze + [fric, offset]), tuple(state)
+    return tuple(s), tuple(wn + ze + [fric, offset, eff]), tuple(state)
 
 
 def sample_times(specs, duration):
@@ -108,8 +111,8 @@ def test_component_protocol_and_diagram_block():
     assert table.shape[0] > len(sc.faults)  # spare rows for live windows
     assert state[injmod.S_COUNT] == len(sc.faults)
     assert np.all(np.diff(table[: len(sc.faults), injmod.C_START]) >= 0.0)  # sorted by start
-    np.testing.assert_array_equal(params, SCHEMA.pack({"omega_n0": 11.11, "zeta0": 0.6}))
-    assert SCHEMA.numeric == ("omega_n0", "zeta0")
+    np.testing.assert_array_equal(params, SCHEMA.pack({"omega_n0": 11.11, "zeta0": 0.6, "eta_dt0": 0.97}))
+    assert SCHEMA.numeric == ("omega_n0", "zeta0", "eta_dt0")
     # The protocol's array step (the fused loop's call) == the tuple API.
     raw = np.array(RAW)
     ids = [id(a) for a in inj.arrays()]
@@ -198,11 +201,11 @@ def other_turbine(tmp_path):
 
 
 def test_nominals_come_from_the_turbine_file(other_turbine):
-    assert turbine_nominals(other_turbine) == {"omega_n0": 9.5, "zeta0": 0.7}
+    assert turbine_nominals(other_turbine) == {"omega_n0": 9.5, "zeta0": 0.7, "eta_dt0": 0.97}
     inj = injector_component(other_turbine)
     assert (inj.omega_n0, inj.zeta0) == (9.5, 0.7)
     _, p, st = inj.step(10.0, RAW)  # no fault active
-    assert p == (9.5,) * 3 + (0.7,) * 3 + (1.0, 0.0) and st == (0.0,) * len(FAULT_IDS)
+    assert p == (9.5,) * 3 + (0.7,) * 3 + (1.0, 0.0, 1.0) and st == (0.0,) * len(FAULT_IDS)
     # eq. GrindEQ__4-FF1_ interpolates from the file's nominal point.
     _, p, _ = inj.step(2950.0, RAW)  # F5, f = 1: the faulty end point, whatever the nominal
     assert (p[P["omega_n2"]], p[P["zeta2"]]) == pytest.approx((3.42, 0.9), rel=1e-12)
@@ -220,7 +223,7 @@ def test_nominals_come_from_the_turbine_file(other_turbine):
 
 def test_shipped_turbine_and_overrides():
     sc = load_scenario("thesis_ch4")
-    assert turbine_nominals(sc) == {"omega_n0": OMEGA_N0, "zeta0": ZETA0}
+    assert turbine_nominals(sc) == {"omega_n0": OMEGA_N0, "zeta0": ZETA0, "eta_dt0": 0.97}
     inj = injector_component(sc, omega_n0=12.0)
     assert (inj.omega_n0, inj.zeta0) == (12.0, ZETA0)
     assert inj.step(1.0, RAW)[1][:3] == (12.0,) * 3

@@ -86,8 +86,8 @@ def test_odgaard2013_is_the_benchmark_data_file():
     assert f6.activation(3450.0) == 1.0 and f6.activation(3499.99) == pytest.approx(1 / 3000, abs=1e-9)
     (f8,) = sc.faults_of("F8")
     assert (f8.kind, f8.value, f8.start, f8.end) == ("converter_offset", 100.0, 3800, 3900)
-    (f7,) = sc.faults_of("F7")
-    assert (f7.start, f7.end) == (4000, 4200)
+    (f7,) = sc.faults_of("F7")  # fault 9: eta_dt 0.97 -> 0.92
+    assert (f7.kind, f7.value, f7.start, f7.end) == ("drivetrain_efficiency", 0.92, 4000, 4200)
     # sensor noise std = sqrt(file sigma), and the tf2ss pitch realisation
     from windftc_plant.factory import resolve_turbine_file
     from windftc_plant.params import TurbineParams

@@ -193,7 +193,8 @@ def test_class_wrappers_call_the_compiled_homes(params):
 def _drive(n, op, k):
     b = op["beta"] + 0.02 * math.sin(k / 30.0)
     return ((b, b + (3e-3 if k > n // 2 else 0.0), b), op["tau_g"] * (1 + 0.03 * math.cos(k / 50.0)),
-            (11.11, 11.11, 5.0 if k > n // 3 else 11.11) + (0.6, 0.6, 0.45) + (1.0 + (k > n // 4),))
+            (11.11, 11.11, 5.0 if k > n // 3 else 11.11) + (0.6, 0.6, 0.45) + (1.0 + (k > n // 4),)
+            + (0.0, 0.95 if k > n // 5 else 1.0))
 
 
 def test_component_equals_the_tuple_api(params):

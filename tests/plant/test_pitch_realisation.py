@@ -98,14 +98,15 @@ def _drive(comp, n, pitch_fault_at=None):
         b = comp.operating_point["beta"] + 0.02 * math.sin(k / 30.0)
         wn2 = W6 if (pitch_fault_at is not None and k >= pitch_fault_at) else W0
         z2 = Z6 if wn2 == W6 else Z0
-        pp = (W0, wn2, W0, Z0, z2, Z0, 1.0 + 0.5 * (k > 100), 100.0 * (k > 200))
+        pp = (W0, wn2, W0, Z0, z2, Z0, 1.0 + 0.5 * (k > 100), 100.0 * (k > 200), 1.0 - 0.05 * (k > 250))
         comp.update(comp.t, as_array((b, b + 2e-3, b)), as_array((comp.operating_point["tau_g"],)),
                     as_array(pp))
     return np.array(out)
 
 
 def test_realisations_agree_exactly_without_a_pitch_fault(params):
-    """Friction (F7) and converter offset (F8) change, the pitch dynamics do not: bit-identical."""
+    """Friction (F7), converter offset (F8) and eta_dt (fault 9) change, the pitch dynamics do
+    not: bit-identical."""
     phys, bench = _component(params, "physical"), _component(params, "benchmark")
     assert bench.params[K.P_PITCH_BENCH] == 1.0 and phys.params[K.P_PITCH_BENCH] == 0.0
     assert np.array_equal(_drive(phys, 600), _drive(bench, 600))
@@ -128,7 +129,8 @@ def test_kernel_jumps_at_the_onset_and_equals_the_tuple_api(params):
         rows.append(tb.truth())
         bb = comp.operating_point["beta"] + 0.02 * math.sin(k / 30.0)
         wn2, z2 = (W6, Z6) if k >= 300 else (W0, Z0)
-        tb.apply_params((W0, wn2, W0, Z0, z2, Z0, 1.0 + 0.5 * (k > 100), 100.0 * (k > 200)))
+        tb.apply_params((W0, wn2, W0, Z0, z2, Z0, 1.0 + 0.5 * (k > 100), 100.0 * (k > 200),
+                         1.0 - 0.05 * (k > 250)))
         tb.step((bb, bb + 2e-3, bb), comp.operating_point["tau_g"])
     assert np.array_equal(np.array(rows), b[:, truth])
 
@@ -150,3 +152,25 @@ def test_turbine_file_base_and_realisation_errors_name_file_and_key(tmp_path):
     good.write_text("base: benchmark_4p8mw.yaml\nsensors: {sigma_tau_g: 9.0}\n")
     p = TurbineParams.load(good)
     assert p.sigma_tau_g == 9.0 and p.sigma_p_g == 1000.0 and p.pitch_realisation == "physical"
+
+
+def test_eta_dt_factor_is_the_plant_with_that_efficiency(params):
+    """Fault 9 (eta_dt 0.97 -> 0.92): the factor in plant_params equals a turbine file with
+    eta_dt = 0.92, bit for bit (eq. GrindEQ__4-7_ sees eta_dt only through eta_dt / N)."""
+    f = 0.92 / params.eta_dt
+    faulty = dataclasses.replace(params, eta_dt=params.eta_dt * f)
+    a = TurbineComponent(params, WindField.from_spec({"constant": 16.0}, params), seed=3, n_samples=302)
+    b = TurbineComponent(faulty, WindField.from_spec({"constant": 16.0}, faulty), seed=3, n_samples=302)
+    c = TurbineComponent(params, WindField.from_spec({"constant": 16.0}, params), seed=3, n_samples=302)
+    b.state[:] = a.state  # the same start (the operating point depends on eta_dt)
+    b.refresh()
+    for comp, factor in ((a, f), (b, 1.0), (c, 1.0)):
+        rows = []
+        for _ in range(300):
+            rows.append(comp.step(comp.t)[1].copy())
+            pp = (W0,) * 3 + (Z0,) * 3 + (1.0, 0.0, factor)
+            comp.update(comp.t, as_array((a.operating_point["beta"],) * 3),
+                        as_array((a.operating_point["tau_g"],)), as_array(pp))
+        comp.rows = np.array(rows)
+    assert np.array_equal(a.rows, b.rows)
+    assert a.rows[-1, 7] != c.rows[-1, 7]  # omega_g: the fault acts

@@ -35,7 +35,7 @@ def _msg(stamp, key, values):
 def _commands(k, truth):
     """A deterministic answer to sample k (pitch/torque around the truth, a pitch fault)."""
     b = truth[0] + 1e-3 * k
-    return (b, b, b), (truth[9] * 0.999,), (11.11, 11.11, 6.0 if k > 10 else 11.11, 0.6, 0.6, 0.6, 1.0, 0.0)
+    return (b, b, b), (truth[9] * 0.999,), (11.11, 11.11, 6.0 if k > 10 else 11.11, 0.6, 0.6, 0.6, 1.0, 0.0, 1.0)
 
 
 def test_plant_node_samples_equal_the_component():

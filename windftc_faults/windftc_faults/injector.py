@@ -69,12 +69,13 @@ _SENSOR_INDEX = {n: i for i, n in enumerate(SENSOR_NAMES)}
 _ID_INDEX = {f: i for i, f in enumerate(FAULT_IDS)}
 _N_SENSORS = len(SENSOR_CHANNELS)
 _N_IDS = len(FAULT_STATE_CHANNELS)
-assert len(PLANT_PARAM_CHANNELS) == 8  # omega_n1..3, zeta1..3, friction_factor, tau_g_offset
+assert len(PLANT_PARAM_CHANNELS) == 9  # omega_n1..3, zeta1..3, friction_factor, tau_g_offset, eta_dt_factor
 
 #: Window codes (column ``code``).
-FIXED, GAIN, PITCH, FRICTION, CONVERTER = 0, 1, 2, 3, 4
+FIXED, GAIN, PITCH, FRICTION, CONVERTER, EFFICIENCY = 0, 1, 2, 3, 4, 5
 _CODES = {"sensor_fixed": FIXED, "sensor_gain": GAIN, "pitch_hydraulic": PITCH,
-          "pitch_air": PITCH, "drivetrain_friction": FRICTION, "converter_offset": CONVERTER}
+          "pitch_air": PITCH, "drivetrain_friction": FRICTION, "converter_offset": CONVERTER,
+          "drivetrain_efficiency": EFFICIENCY}
 
 #: Columns of the window table.
 C_START, C_END, C_RAMP, C_RAMP_OUT, C_CODE, C_PAR, C_BLADE, C_WF, C_ZF, C_ID, C_NTGT, C_TGT = range(12)
@@ -97,8 +98,11 @@ SCHEMA = ParamSchema([
     Param("zeta0", ZETA0, unit="1", low=0.001, high=100.0,
           doc="nominal (fault-free) pitch actuator damping ratio, eq. GrindEQ__4-FF1_; "
               "default: the turbine file's pitch.zeta"),
+    Param("eta_dt0", 0.97, unit="1", low=0.1, high=1.0,
+          doc="nominal drivetrain efficiency (drivetrain_efficiency faults, benchmark fault 9); "
+              "default: the turbine file's drivetrain.eta_dt"),
 ], name="fault_injector")
-P_OMEGA_N0, P_ZETA0 = SCHEMA.index("omega_n0"), SCHEMA.index("zeta0")
+P_OMEGA_N0, P_ZETA0, P_ETA0 = SCHEMA.index("omega_n0"), SCHEMA.index("zeta0"), SCHEMA.index("eta_dt0")
 
 
 @njit(cache=True)
@@ -136,6 +140,7 @@ def injector_output(t, state, params, table, raw, sensors, plant_params, fault_s
     pitch = False
     fric = 1.0
     offset = 0.0
+    eff = 1.0
     alive = 0
     for r in range(lo, n):
         start = table[r, C_START]
@@ -194,6 +199,8 @@ def injector_output(t, state, params, table, raw, sensors, plant_params, fault_s
             pitch = True
         elif code == CONVERTER:
             offset += a * par
+        elif code == EFFICIENCY:
+            eff += a * (par / params[P_ETA0] - 1.0)
         else:
             fric += a * par
     if pitch:
@@ -214,6 +221,7 @@ def injector_output(t, state, params, table, raw, sensors, plant_params, fault_s
             plant_params[3 + i] = z0
     plant_params[6] = fric
     plant_params[7] = offset
+    plant_params[8] = eff
     return alive
 
 
@@ -235,7 +243,7 @@ def _row(spec: FaultSpec) -> np.ndarray:
     elif spec.kind in PITCH_KINDS:
         wf, zf = spec.faulty_point
         row[C_PAR], row[C_BLADE], row[C_WF], row[C_ZF] = spec.severity, spec.blade - 1, wf, zf
-    elif spec.kind == "converter_offset":
+    elif spec.kind in ("converter_offset", "drivetrain_efficiency"):
         row[C_PAR] = spec.value
     else:
         row[C_PAR] = spec.severity
@@ -288,14 +296,15 @@ class FaultInjector(Component):
     output_kernel = staticmethod(injector_output)  # a dispatcher would bind as a method
 
     def __init__(self, faults: Sequence[FaultSpec] = (), omega_n0: float = OMEGA_N0,
-                 zeta0: float = ZETA0, spare: int = DEFAULT_SPARE):
-        if not (omega_n0 > 0.0 and zeta0 > 0.0):
-            raise ValueError("omega_n0 and zeta0 must be > 0")
+                 zeta0: float = ZETA0, spare: int = DEFAULT_SPARE, eta_dt0: float = 0.97):
+        if not (omega_n0 > 0.0 and zeta0 > 0.0 and eta_dt0 > 0.0):
+            raise ValueError("omega_n0, zeta0 and eta_dt0 must be > 0")
         self._specs: Tuple[FaultSpec, ...] = tuple(faults)
         for s in self._specs:
             if not isinstance(s, FaultSpec):
                 raise TypeError(f"expected FaultSpec, got {type(s).__name__}")
-        self._params = SCHEMA.pack({"omega_n0": float(omega_n0), "zeta0": float(zeta0)})
+        self._params = SCHEMA.pack({"omega_n0": float(omega_n0), "zeta0": float(zeta0),
+                                    "eta_dt0": float(eta_dt0)})
         self._state = np.zeros(STATE_LEN, dtype=np.float64)
         self._table = np.zeros((len(self._specs) + max(int(spare), 1), N_COLS), dtype=np.float64)
         self._raw = np.zeros(_N_SENSORS, dtype=np.float64)
@@ -618,7 +627,7 @@ class FaultInjector(Component):
 
 # ---------------------------------------------------------------- factory
 def turbine_nominals(scenario, base_dir: Optional[Union[str, Path]] = None) -> Dict[str, float]:
-    """``{'omega_n0', 'zeta0'}`` of the scenario's turbine file (``pitch.omega_n``, ``pitch.zeta``).
+    """``{'omega_n0', 'zeta0', 'eta_dt0'}`` of the scenario's turbine file (pitch.omega_n, pitch.zeta, drivetrain.eta_dt).
 
     The file is resolved as the plant resolves it
     (:func:`windftc_plant.factory.resolve_turbine_file`, relative to the
@@ -632,7 +641,8 @@ def turbine_nominals(scenario, base_dir: Optional[Union[str, Path]] = None) -> D
     path = resolve_turbine_file(scenario.turbine, Path(base_dir) if base_dir else None)
     tp = TurbineParams.load(path)
     out = {}
-    for name, key, value in (("omega_n0", "pitch.omega_n", tp.omega_n), ("zeta0", "pitch.zeta", tp.zeta)):
+    for name, key, value in (("omega_n0", "pitch.omega_n", tp.omega_n), ("zeta0", "pitch.zeta", tp.zeta),
+                             ("eta_dt0", "drivetrain.eta_dt", tp.eta_dt)):
         problem = SCHEMA[name].check(value)
         if problem:
             raise ConfigError(path, key, problem)
@@ -662,7 +672,8 @@ def injector_component(scenario, *, spare: int = DEFAULT_SPARE,
     values = SCHEMA.resolve(turbine_nominals(scenario, base_dir), overrides,
                             file=getattr(scenario, "source", None), prefix="fault_injector")
     si = SCHEMA.to_si(values)
-    return FaultInjector(scenario.faults, omega_n0=si["omega_n0"], zeta0=si["zeta0"], spare=spare)
+    return FaultInjector(scenario.faults, omega_n0=si["omega_n0"], zeta0=si["zeta0"], spare=spare,
+                         eta_dt0=si["eta_dt0"])
 
 
 __all__ = ["FaultInjector", "SCHEMA", "COLUMNS", "injector_output", "injector_component",

@@ -13,7 +13,10 @@ The thesis' fault classes (Table ``tab:4-1``, Section ``sec:4.2.4``):
   ``GrindEQ__4-7_``), +5/10/50/100 %;
 * F8 converter torque offset (fault 8 of Odgaard et al. 2013, not in the
   thesis): an additive offset on the generator torque, applied by the plant
-  on the converter's torque reference (``tau_g_offset`` plant parameter).
+  on the converter's torque reference (``tau_g_offset`` plant parameter);
+* benchmark fault 9 (Odgaard et al. 2013), a drivetrain efficiency change
+  (``drivetrain_efficiency``, class F7 with the friction fault): eta_dt of eq.
+  ``GrindEQ__4-7_`` becomes ``value`` (0.97 -> 0.92 in the benchmark).
 
 A :class:`FaultSpec` is the immutable description of one fault *window*; its
 activation ``a(t)`` in ``[0, 1]`` is 0 outside ``[start, end)``, rises
@@ -27,6 +30,8 @@ blends linearly with ``a``, so a ramp is a slowly developing fault:
   eq. ``GrindEQ__4-FF1_``
 * ``drivetrain_friction``: ``friction_factor = 1 + a * severity``
 * ``converter_offset``: ``tau_g_offset = a * value`` [N*m]
+* ``drivetrain_efficiency``: ``eta_dt_factor = 1 + a * (value / eta_dt0 - 1)``, so
+  eta_dt = value at a = 1 (eta_dt0 the turbine file's)
 """
 from __future__ import annotations
 
@@ -48,7 +53,7 @@ ZETA_HAC = 0.45
 
 SENSOR_KINDS = ("sensor_fixed", "sensor_gain")
 PITCH_KINDS = ("pitch_hydraulic", "pitch_air")
-SYSTEM_KINDS = ("drivetrain_friction", "converter_offset")
+SYSTEM_KINDS = ("drivetrain_friction", "converter_offset", "drivetrain_efficiency")
 #: Chapter 5 (issue 8): partial generator-torque loss, applied by the ch5 torque_loss block.
 ACTUATOR_KINDS = ("torque_loss",)
 KINDS = SENSOR_KINDS + PITCH_KINDS + SYSTEM_KINDS + ACTUATOR_KINDS
@@ -180,6 +185,9 @@ class FaultSpec:
         elif self.kind == "converter_offset":
             if self.value is None or not math.isfinite(self.value) or abs(self.value) > 1e4:
                 return "converter_offset needs a finite value (N*m), |value| <= 1e4"
+        elif self.kind == "drivetrain_efficiency":
+            if self.value is None or not (0.1 <= self.value <= 1.0):
+                return "drivetrain_efficiency needs the faulty eta_dt as value, in [0.1, 1]"
         else:
             if self.severity is None or self.severity < -0.9:
                 return "friction severity must be >= -0.9 (friction_factor = 1 + severity)"
@@ -218,6 +226,8 @@ class FaultSpec:
             return ("tau_g_ref",)
         if self.kind == "converter_offset":
             return ("tau_g_offset",)
+        if self.kind == "drivetrain_efficiency":
+            return ("eta_dt_factor",)
         return ("friction_factor",)
 
     def describe(self) -> str:
@@ -232,6 +242,8 @@ class FaultSpec:
             what = f"pitch actuator {self.blade} {self.kind[6:]} f={self.severity:g}"
         elif self.kind == "converter_offset":
             what = f"converter torque offset {self.value:g} N*m"
+        elif self.kind == "drivetrain_efficiency":
+            what = f"drivetrain efficiency eta_dt -> {self.value:g}"
         elif self.kind in ACTUATOR_KINDS:
             what = f"generator torque loss zeta_f (eq. ENERGIES__9_) x{self.severity:g}"
         else:

@@ -99,7 +99,8 @@ _FAULT_SCHEMA: Dict[str, Field] = {
     "id": Field("str", choices=FAULT_IDS, doc="ground-truth class F1..F8"),
     "kind": Field("str", choices=KINDS),
     "value": Field("float", required=False, doc="sensor_fixed: stuck value (deg on pitch channels); "
-                                                "converter_offset: torque offset [N*m]"),
+                                                "converter_offset: torque offset [N*m]; "
+                                                "drivetrain_efficiency: the faulty eta_dt"),
     "gain": Field("float", required=False, doc="sensor_gain: gain factor"),
     "severity": Field("float", required=False, doc="pitch: indicator f in [0,1]; friction: +x"),
     "start": Field("float", low=0.0, doc="onset [s]"),
@@ -119,6 +120,7 @@ _KIND_KEYS = {
     "pitch_air": {"target", "severity", "omega_nf", "zeta_f"},
     "drivetrain_friction": {"severity"},
     "converter_offset": {"value"},  # F8 (issue 12): benchmark fault 8
+    "drivetrain_efficiency": {"value"},  # F7 class (issue 18): benchmark fault 9
     "torque_loss": {"severity"},  # chapter 5 (issue 8): F2 of the ch5 diagram
 }
 _KIND_SPECIFIC = set().union(*_KIND_KEYS.values())
@@ -259,7 +261,7 @@ class Scenario:
                 d["value"] = _to_file_units(f.targets, f.value)
             if f.kind == "sensor_gain":
                 d["gain"] = f.gain
-            if f.kind == "converter_offset":
+            if f.kind in ("converter_offset", "drivetrain_efficiency"):
                 d["value"] = f.value
             elif f.kind not in SENSOR_KINDS:
                 d["severity"] = f.severity
@@ -320,7 +322,7 @@ def _mapping(data: Mapping[str, Any], key: str, default: Any, file) -> Dict[str,
 def _parse_target(entry: Mapping[str, Any], kind: str, key: str, file):
     """-> (targets, blade) for a fault entry."""
     tg = entry.get("target")
-    if kind in ("drivetrain_friction", "torque_loss", "converter_offset"):
+    if kind in ("drivetrain_friction", "torque_loss", "converter_offset", "drivetrain_efficiency"):
         return (), None
     if tg is None:
         raise ConfigError(file, key, "missing required key")
@@ -375,6 +377,11 @@ def _parse_fault(entry: Any, i: int, duration: float, file) -> FaultSpec:
         value = d["value"]
         if abs(value) > 1e4:
             raise ConfigError(file, f"{pre}.value", f"|offset| must be <= 1e4 N*m, got {value:g}")
+    elif kind == "drivetrain_efficiency":
+        if d["value"] is None or not 0.1 <= d["value"] <= 1.0:
+            raise ConfigError(file, f"{pre}.value", "needs the faulty eta_dt in [0.1, 1] "
+                                                    f"(drivetrain_efficiency), got {d['value']!r}")
+        value = d["value"]
     elif kind == "torque_loss":
         severity = 1.0 if d["severity"] is None else d["severity"]
         if not 0.0 <= severity <= 1.0:

@@ -159,6 +159,8 @@ PLANT_PARAM_CHANNELS: Tuple[Channel, ...] = (
     *(Channel(f"zeta{i}", ONE, f"pitch actuator damping ratio, blade {i}", 0.01, 5.0) for i in (1, 2, 3)),
     Channel("friction_factor", ONE, "multiplier on drivetrain viscous friction B_r, B_g (F7)", 0.1, 10.0),
     Channel("tau_g_offset", NM, "additive converter torque offset (F8, benchmark fault 8)", -1e4, 1e4),
+    Channel("eta_dt_factor", ONE, "multiplier on the drivetrain efficiency eta_dt (benchmark fault 9)",
+            0.1, 1.5),
 )
 
 FAULT_IDS: Tuple[str, ...] = ("F1", "F2", "F3", "F4", "F5", "F6", "F7", "F8")

@@ -57,14 +57,15 @@ S_OMEGA_N = 13     #: pitch natural frequencies (rad/s), 3 slots (plant_params 0
 S_ZETA = 16        #: pitch damping ratios, 3 slots (plant_params 3..5)
 S_FRICTION = 19    #: drivetrain friction factor (plant_params 6)
 S_TAU_OFFSET = 20  #: converter torque offset (N m), fault 8 of Odgaard et al. 2013 (plant_params 7)
-S_TAU_AERO = 21    #: aerodynamic torque at the current state (cached: next RK4 stage 1)
-S_CP = 22          #: power coefficient at the current state
-S_LAMBDA = 23      #: tip-speed ratio at the current state
-S_V_W = 24         #: effective wind v_w at the current state
-S_V_HUB = 25       #: hub wind at t_k
-N_STATE = 26
-#: plant_params channels: omega_n1..3, zeta1..3, friction_factor, tau_g_offset
-N_PLANT_PARAMS = 8
+S_ETA_FACTOR = 21  #: multiplier on eta_dt, fault 9 of Odgaard et al. 2013 (plant_params 8)
+S_TAU_AERO = 22    #: aerodynamic torque at the current state (cached: next RK4 stage 1)
+S_CP = 23          #: power coefficient at the current state
+S_LAMBDA = 24      #: tip-speed ratio at the current state
+S_V_W = 25         #: effective wind v_w at the current state
+S_V_HUB = 26       #: hub wind at t_k
+N_STATE = 27
+#: plant_params channels: omega_n1..3, zeta1..3, friction_factor, tau_g_offset, eta_dt_factor
+N_PLANT_PARAMS = 9
 
 N_SENSORS = len(SENSOR_CHANNELS)
 N_TRUTH = len(TRUTH_CHANNELS)
@@ -125,8 +126,8 @@ def advance(state, params, hub, shear, r1, r2, r3, tau_ref):
     converter (exact exponential) give their values at the stage times, the
     drivetrain + azimuth RK4 uses them; the aerodynamics of the state
     reached is evaluated once and cached as the next step's first stage.
-    Pitch dynamics, friction and the converter offset are those in ``state``
-    (S_OMEGA_N .. S_TAU_OFFSET).
+    Pitch dynamics, friction, the converter offset and the efficiency factor are
+    those in ``state`` (S_OMEGA_N .. S_ETA_FACTOR).
     """
     k = int(state[S_K])
     if k + 1 >= hub.shape[0]:
@@ -145,7 +146,8 @@ def advance(state, params, hub, shear, r1, r2, r3, tau_ref):
     K, D = params[P_K], params[P_D]
     B_r, B_g = params[P_B_R] * f, params[P_B_G] * f
     inv_jr, inv_jg = 1.0 / params[P_J_R], 1.0 / params[P_J_G]
-    inv_n, eta_n = 1.0 / params[P_N], params[P_ETA_DT] / params[P_N]
+    # fault 9 (benchmark): eta_dt of eq. GrindEQ__4-7_ times the factor in the state
+    inv_n, eta_n = 1.0 / params[P_N], params[P_ETA_DT] * state[S_ETA_FACTOR] / params[P_N]
     radius = params[P_RADIUS]
     kt = torque_constant(params[P_RHO], radius)
     c = params[P_C:P_C + 8]
@@ -207,7 +209,8 @@ def advance(state, params, hub, shear, r1, r2, r3, tau_ref):
 
 @njit(cache=True)
 def set_plant_params(state, params, plant_params):
-    """Copy ``plant_params`` (omega_n1..3, zeta1..3, friction_factor, tau_g_offset) into the state.
+    """Copy ``plant_params`` (omega_n1..3, zeta1..3, friction_factor, tau_g_offset,
+    eta_dt_factor) into the state.
 
     A changed omega_n_i rescales blade i's (angle, rate) in the benchmark pitch
     realisation (:func:`.pitch.pitch_switch`; ``params[P_PITCH_BENCH]``).
@@ -216,11 +219,15 @@ def set_plant_params(state, params, plant_params):
     that drives the drivetrain, its sensor and P_g carry the offset at once, as
     in the benchmark's Simulink model.  Returns whether a pitch angle jumped
     (the cached aerodynamics are then stale: :func:`refresh_output`)."""
+    if plant_params.shape[0] != N_PLANT_PARAMS:
+        raise ValueError("plant_params: expected 9 channels (PLANT_PARAM_CHANNELS)")
     for i in range(7):
         if not plant_params[i] > 0.0:
             raise ValueError("plant_params: omega_n, zeta and friction_factor must be > 0")
     if not abs(plant_params[7]) < 1e9:
         raise ValueError("plant_params: tau_g_offset must be finite")
+    if not 0.0 < plant_params[8] < 10.0:
+        raise ValueError("plant_params: eta_dt_factor must be in (0, 10)")
     bench = params[P_PITCH_BENCH]
     lo, hi, rate = params[P_BETA_MIN], params[P_BETA_MAX], params[P_RATE]
     jumped = False
@@ -233,6 +240,7 @@ def set_plant_params(state, params, plant_params):
     for i in range(7):
         state[S_OMEGA_N + i] = plant_params[i]
     state[S_TAU_OFFSET] = plant_params[7]
+    state[S_ETA_FACTOR] = plant_params[8]
     return jumped
 
 

@@ -243,6 +243,7 @@ class TurbineComponent(Component):
         s[K.S_OMEGA_N:K.S_OMEGA_N + 3] = p.omega_n
         s[K.S_ZETA:K.S_ZETA + 3] = p.zeta
         s[K.S_FRICTION] = 1.0
+        s[K.S_ETA_FACTOR] = 1.0
         K.refresh(s, self._params, self._hub, self._shear)
 
     # ------------------------------------------------------------ tables
@@ -289,7 +290,7 @@ class TurbineComponent(Component):
 
     def plant_params(self) -> np.ndarray:
         """The plant parameters in force (``plant_params`` channel order), a copy."""
-        return self._state[K.S_OMEGA_N:K.S_TAU_OFFSET + 1].copy()
+        return self._state[K.S_OMEGA_N:K.S_ETA_FACTOR + 1].copy()
 
     def hold_inputs(self):
         """Update inputs that keep the present pitch, torque and dynamics (``UPDATE_INPUTS`` order)."""
@@ -434,14 +435,16 @@ class BenchmarkTurbine:
 
     # ------------------------------------------------------------ inputs
     def apply_params(self, plant_params: Sequence[float]) -> None:
-        """Set fault parameters, ``PLANT_PARAM_CHANNELS`` order:
-        omega_n1..3, zeta1..3, friction_factor[, tau_g_offset (N m, default 0)]."""
+        """Set fault parameters, ``PLANT_PARAM_CHANNELS`` order: omega_n1..3, zeta1..3,
+        friction_factor[, tau_g_offset (N m, default 0)[, eta_dt_factor (default 1)]]."""
         pp = tuple(plant_params)
         if pp == self._pp:
             return
         pp = tuple(float(x) for x in pp)
         if len(pp) == 7:
             pp = pp + (0.0,)
+        if len(pp) == 8:
+            pp = pp + (1.0,)
         if len(pp) != K.N_PLANT_PARAMS:
             raise ValueError(f"expected {K.N_PLANT_PARAMS} plant parameters, got {len(pp)}")
         if not all(x > 0.0 for x in pp[:7]):

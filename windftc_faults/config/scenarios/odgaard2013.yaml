@@ -43,7 +43,6 @@ faults:
      start: 3400, end: 3500, ramp: 30, ramp_out: 30}
   # fault 8: l.96 Constant_tau_gc=100 [N m] on the converter output, window l.158.
   - {id: F8, kind: converter_offset, value: 100.0, start: 3800, end: 3900}
-  # fault 9: l.80-81 eta_dt2=.92 (from eta_dt=0.97, l.69), window l.160 (4000-4200 s).  The
-  # plant has no eta_dt fault channel yet: kept as the thesis' friction class F7 in the
-  # file's window, severity 0.5 ours (docs/seed-notes.md).
-  - {id: F7, kind: drivetrain_friction, severity: 0.5, start: 4000, end: 4200}
+  # fault 9: l.80-81 eta_dt2=.92 (from eta_dt=0.97, l.69; the drive-train model Addt2, l.83),
+  # window l.160; the thesis' drivetrain class F7.
+  - {id: F7, kind: drivetrain_efficiency, value: 0.92, start: 4000, end: 4200}
