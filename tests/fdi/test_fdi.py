@@ -11,17 +11,17 @@ from windftc_interfaces.contract import layout
 from windftc.fdi_report import (REALISATIONS, _scenario, detectability_bounds, fdi_table,
                                 pitch_detectability, run_mode, window_metrics)
 
-#: Our stated delays (s, from the fault onset), benchmark faults on the thesis' turbine
+#: Our stated delays (s, from the fault onset; F7 = fault 9, eta_dt 0.97 -> 0.92), benchmark faults on the thesis' turbine
 #: (physical pitch realisation, the thesis' noise), PI pitch law.  F6 is introduced with a
 #: 30 s ramp (benchmark fault 7): the delay counts from the ramp start.
-STATED_DELAY_S = {"F1": 0.1, "F2": 0.1, "F3": 0.1, "F4": 0.1, "F5": 3.0, "F6": 35.0, "F7": 10.0,
+STATED_DELAY_S = {"F1": 0.1, "F2": 0.1, "F3": 0.1, "F4": 0.1, "F5": 3.0, "F6": 35.0, "F7": 30.0,
                   "F8": 0.03}
 #: The same under EM-FOPID (passive): its smoother commands excite the actuators less.
 STATED_DELAY_EM_FOPID_S = {**STATED_DELAY_S, "F5": 15.0, "F6": 40.0}
 #: Benchmark requirements our diagnoser meets there; F5 and F6 are shown unattainable below.
 MET_REQUIREMENT = {"F1", "F2", "F3", "F4", "F8"}
 #: odgaard2013 as shipped (benchmark realisation and noise), PI: the delays we state.
-STATED_DELAY_BENCHMARK_S = {"F5": 2.0, "F6": 45.0, "F7": 10.0, "F8": 0.03}
+STATED_DELAY_BENCHMARK_S = {"F5": 2.0, "F6": 45.0, "F7": 30.0, "F8": 0.03}
 THESIS_TURBINE = "benchmark_4p8mw.yaml"
 
 
