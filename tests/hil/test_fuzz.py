@@ -46,7 +46,7 @@ def good_values(key: str):
         return good(key)
     return {"cmd_pitch": [0.1, 0.1, 0.1], "cmd_torque": [30000.0],
             "plant_params": [11.11 if n.startswith("omega_n") else 0.6 if n.startswith("zeta")
-                             else 1.0 if n == "friction_factor" else 0.0
+                             else 1.0 if n in ("friction_factor", "eta_dt_factor") else 0.0
                              for n in layout("plant_params")]}[key]
 
 
