@@ -90,7 +90,7 @@ def test_rejected_command_does_not_fill_the_lockstep_slot(ros):
         bad = [math.nan, *beta[1:]]
         pubs["cmd_pitch"].publish(joint_state(t0, bad, layout("cmd_pitch")))
         pubs["cmd_torque"].publish(joint_state(t0, [30000.0], layout("cmd_torque")))
-        nominal = {"omega_n": 11.11, "zeta": 0.6, "friction_factor": 1.0}
+        nominal = {"omega_n": 11.11, "zeta": 0.6, "friction_factor": 1.0, "eta_dt_factor": 1.0}
         params = [next((v for k, v in nominal.items() if n.startswith(k)), 0.0)
                   for n in layout("plant_params")]
         pubs["plant_params"].publish(joint_state(t0, params, layout("plant_params")))
