@@ -193,7 +193,8 @@ def test_class_wrappers_call_the_compiled_homes(params):
 def _drive(n, op, k):
     b = op["beta"] + 0.02 * math.sin(k / 30.0)
     return ((b, b + (3e-3 if k > n // 2 else 0.0), b), op["tau_g"] * (1 + 0.03 * math.cos(k / 50.0)),
-            (11.11, 11.11, 5.0 if k > n // 3 else 11.11) + (0.6, 0.6, 0.45) + (1.0 + (k > n // 4),))
+            (11.11, 11.11, 5.0 if k > n // 3 else 11.11) + (0.6, 0.6, 0.45) + (1.0 + (k > n // 4),)
+            + (0.0, 0.95 if k > n // 5 else 1.0))
 
 
 def test_component_equals_the_tuple_api(params):
@@ -241,8 +242,8 @@ def test_plant_component_from_a_scenario():
     sc = load_scenario("thesis_ch4").with_overrides(duration=2.0)
     comp = plant_component(sc)
     assert comp.n_samples == sc.n_steps + 1 and comp.dt == sc.dt and comp.seed == sc.seed
-    assert comp.SCHEMA.numeric == tuple(TURBINE_SCHEMA.numeric) + ("dt", "substeps")
-    assert len(comp.params) == len(comp.SCHEMA)
+    assert comp.SCHEMA.numeric == tuple(TURBINE_SCHEMA.numeric) + ("dt", "substeps", "pitch_benchmark")
+    assert len(comp.params) == len(comp.SCHEMA.numeric)  # the str pitch.realisation is the int flag
     assert comp.params[comp.SCHEMA.index("beta_max_deg")] == comp.turbine_params.beta_max
     tb = build_plant(sc.turbine, sc.wind, sc.seed, sc.dt, sc.source)
     assert all(np.array_equal(a, b[:len(a)]) for a, b in zip(comp.arrays(), tb.component.arrays()))

@@ -31,6 +31,14 @@ Pitch actuators (F5, F6), eq. ``GrindEQ__4-6_``
     Isolation: the LLRs accumulated since the flag rose; the class (F5 or F6)
     whose best member leads the other class' best by ``h_iso`` is latched, and
     that member's (omega_n, zeta) are the identified parameters.
+    End points: those of the scenario's pitch faults (``omega_nf``/``zeta_f``), else
+    the defaults.  Benchmark pitch realisation (``pitch_benchmark``, the turbine's
+    ``pitch.realisation``; :mod:`windftc_plant.pitch`): the fault switches C with the
+    tf2ss state shared, so until the blade is flagged a member whose CUSUM is 0
+    restarts every sample from the nominal state seen through its own C (angle and
+    rate times omega_m^2/omega_0^2: the hypothesis "the fault starts now"); when the
+    flag rises every member starts from the member nearest the measured angle and
+    runs on, and the class is latched only while an end point (f = 1) leads.
     Slow path kept beside it: the EWMA of the nominal statistic above
     ``k_pitch`` for ``n_pitch`` samples.  With ``h_llr`` = 0 (the LLR test off)
     the earlier tests run instead: also the best EWMA likelihood ratio above
@@ -55,7 +63,8 @@ Converter (F8)
     noise).  Fast path: a two-sided CUSUM (``cusum_drift_conv``,
     ``cusum_h_conv``) of the *structured* power residual, the smaller of the
     two encoders' normalised residuals when they agree in sign (an offset moves
-    both, a faulty encoder, F4, one).  Slow path and offset estimate: the
+    both, a faulty encoder, F4, one), or of ``tau_g_m``'s residual when that
+    sensor is the quieter (the benchmark model's own noise, issue 18).  Slow path and offset estimate: the
     EWMA (``alpha_conv``) of the inverse-variance mean residual; F8 when it
     exceeds ``k_conv`` of its std for ``n_conv`` samples.
 
@@ -93,7 +102,7 @@ from windftc_interfaces.contract import DEG, SENSOR_CHANNELS, TOPICS
 from windftc_interfaces.schema import Param, ParamSchema
 from windftc_plant.aero import rotor_torque, torque_constant
 from windftc_plant.converter import converter_decay, converter_step
-from windftc_plant.pitch import pitch_coefficients, pitch_rk4
+from windftc_plant.pitch import pitch_coefficients, pitch_rk4, pitch_switch
 
 from .schemas import required_fields
 
@@ -191,6 +200,10 @@ DIAGNOSER_PARAMS = ParamSchema([
           doc="a blade's two sensors agree when |beta_m1 - beta_m2| < k sqrt(2) sigma and its EWMA "
               "is within k of its std; the CUSUMs pause otherwise (a sensor fault is no actuator "
               "evidence)"),
+    Param("pitch_benchmark", False, kind="bool",
+          doc="bank models in the benchmark realisation (turbine pitch.realisation): until the blade "
+              "is flagged a member whose CUSUM is 0 restarts from the nominal tf2ss state (its angle "
+              "w2_m/w2_0 times the nominal's)", live=False, read_only_reason="from the turbine file"),
 ], "fault_diagnoser")
 
 _I = DIAGNOSER_PARAMS.index
@@ -198,8 +211,8 @@ _I = DIAGNOSER_PARAMS.index
  P_N, P_ETA, P_BR, P_BG, P_R, P_RHO, P_WF, P_SIGB, P_SIGT, P_AP, P_KP, P_CAP, P_NP, P_NISO,
  P_AGLR, P_KGLR, P_TAUDT, P_THRF, P_NDT, P_FMIN, P_AC, P_KC, P_NC, P_NREL, P_NWARM, P_ACC_P, P_ACC_C,
  P_APPLIED, P_ETAG, P_SIGWG, P_SIGP, P_CNU, P_CH, P_WGMIN, P_HLLR, P_HISO, P_HBACK, P_APAIR,
- P_KCONS) = range(53)
-assert DIAGNOSER_PARAMS.numeric[P_KCONS] == "k_consistent" and len(DIAGNOSER_PARAMS.numeric) == 53
+ P_KCONS, P_PBENCH) = range(54)
+assert DIAGNOSER_PARAMS.numeric[P_PBENCH] == "pitch_benchmark" and len(DIAGNOSER_PARAMS.numeric) == 54
 
 _S = [c.name for c in SENSOR_CHANNELS]
 assert _S[:6] == ["beta1_m1", "beta2_m1", "beta3_m1", "beta1_m2", "beta2_m2", "beta3_m2"]
@@ -341,6 +354,7 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
     ag = params[P_AGLR]
     for i in range(3):
         o0 = D_MOD + 2 * (i * MAX_MODELS)
+        was_flagged = state[D_FLAG + i] != 0.0
         r0 = x[i] - state[o0]
         r1 = x[i + 3] - state[o0]
         q00 = min(r0 * r0 / sig2, cap)  # nominal model, sensor 1 and 2 (no heap array per step)
@@ -404,6 +418,19 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
             g = state[D_LC + i * MAX_MODELS + m]
             if g > gbest:
                 gbest, mg = g, m
+        if params[P_PBENCH] != 0.0:
+            # benchmark realisation: the fault switches C with the tf2ss state shared, so the
+            # hypothesis "member m starts now" is the nominal state seen through C_m.  Until
+            # the blade is flagged, a member with no evidence (CUSUM at 0, the CUSUM's
+            # change-time estimate is now) restarts from there; with evidence, or once the
+            # blade is flagged, it runs on (a ramped fault is then followed to its end point).
+            w20 = params[P_W0] * params[P_W0]
+            for m in range(1, n_models):
+                if state[D_LC + i * MAX_MODELS + m] == 0.0 and state[D_FLAG + i] == 0.0:
+                    wn, ze = _model_point(params, m)
+                    o = D_MOD + 2 * (i * MAX_MODELS + m)
+                    state[o], state[o + 1] = pitch_switch(state[o0], state[o0 + 1], w20, wn * wn,
+                                                          1.0, rate, lo, hi)
         if s2 > 0.0 and mg > 0 and state[D_FLAG + i] != 0.0:
             # end of the fault: the reverse CUSUM (nominal better than the leading member)
             # above h_back clears the blade's LLR statistics
@@ -429,6 +456,20 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
                 state[D_FLAG + i] = 1.0
         else:
             state[D_ON + i] = 0.0
+        if params[P_PBENCH] != 0.0 and not was_flagged and state[D_FLAG + i] != 0.0:
+            # benchmark realisation, flag just raised: the members stop restarting and start
+            # from the state of the member nearest the measured angle, so the isolation
+            # evidence compares their dynamics, not the restart transients of the members
+            # that did not fit (the CUSUMs, capped, do not rank the leaders)
+            ob, e_min = o0, 1e300
+            for m in range(1, n_models):
+                o = D_MOD + 2 * (i * MAX_MODELS + m)
+                if (xm - state[o]) ** 2 < e_min:
+                    ob, e_min = o, (xm - state[o]) ** 2
+            for m in range(1, n_models):
+                o = D_MOD + 2 * (i * MAX_MODELS + m)
+                state[o] = state[ob]
+                state[o + 1] = state[ob + 1]
         _hold(state, i, evid or (state[D_FLAG + i] != 0.0 and (jn > 0.5 * (1.0 + params[P_KP])
                                                                  or lb > 0.5 * params[P_KGLR]
                                                                  or (hl > 0.0 and gbest > 0.5 * hl))), n_rel)
@@ -445,13 +486,20 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
             # best by h_iso in log-likelihood accumulated since the flag rose (the CUSUMs'
             # pre-fault excursions would bias the comparison)
             g5, g6 = -1e300, -1e300
+            m_top, g_top = 0, -1e300
             for m in range(1, n_models):
                 g = state[D_LA + i * MAX_MODELS + m]
+                if g > g_top:
+                    m_top, g_top = m, g
                 if m <= ng:
                     g5 = max(g5, g)
                 else:
                     g6 = max(g6, g)
-            if abs(g5 - g6) > params[P_HISO]:
+            # benchmark realisation: the angle scales with omega_n^2 alone, so while a ramped
+            # fault passes the grid the member of either class nearest in omega_n^2 leads; the
+            # class is latched once an end point (f = 1, the faults the data file defines) leads
+            at_end = params[P_PBENCH] == 0.0 or m_top == ng or m_top == 2 * ng
+            if at_end and abs(g5 - g6) > params[P_HISO]:
                 state[D_CLS + i] = 1.0 if g5 > g6 else 2.0
         elif hl <= 0.0 and cls != 0.0 and state[D_CLS + i] == 0.0:  # latched until the flag clears
             if cls == state[D_CAND + i]:
@@ -495,6 +543,11 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
         z1 = r1 / math.sqrt(sp * sp + s21)
         if z0 * z1 > 0.0:
             z_s = z0 if abs(z0) < abs(z1) else z1
+        # the fast path runs on the quieter torque measurement: with the benchmark model's own
+        # noise (sigma_tau_g 9.5 N m, omega_g 0.22 rad/s) that is tau_g,m, which no encoder
+        # fault touches; with the thesis' (90 N m, 0.05 rad/s) the power
+        if params[P_SIGT] * params[P_SIGT] < sp * sp + min(s20, s21):
+            z_s = (x[10] - tm) / params[P_SIGT]
         # offset estimate: inverse-variance mean of tau_g,m's residual and the encoders' mean
         # when they agree (the power noise is common, only the speed noise differs), else
         # the encoder closer to tau_g,m (a faulty encoder is thousands of N m off)
@@ -662,8 +715,25 @@ def _turbine_values(scenario) -> Tuple[Dict[str, Any], Tuple[float, ...]]:
             "radius": tp.radius, "air_density": tp.air_density, "eta_g": tp.eta_g,
             # noise statistics the thresholds are built from: the plant's own (Odgaard 2013)
             "sigma_beta_deg": math.degrees(tp.sigma_beta), "sigma_tau_g": tp.sigma_tau_g,
-            "sigma_omega_g": tp.sigma_omega_g, "sigma_p_g": tp.sigma_p_g}
+            "sigma_omega_g": tp.sigma_omega_g, "sigma_p_g": tp.sigma_p_g,
+            "pitch_benchmark": tp.pitch_realisation == "benchmark"}
     return vals, tuple(float(c) for c in tp.cp_coefficients)
+
+
+def _fault_model_values(scenario) -> Dict[str, float]:
+    """The F5/F6 end points of the scenario's pitch faults (the fault models a designer knows).
+
+    ``odgaard2013`` gives the pressure drop 5.73 / 0.45 and the air content 3.42 / 0.9
+    (the benchmark's data file), the thesis the reverse; without such a fault the
+    defaults hold.
+    """
+    out: Dict[str, float] = {}
+    keys = {"pitch_hydraulic": ("omega_n_hpd", "zeta_hpd"), "pitch_air": ("omega_n_hac", "zeta_hac")}
+    for f in getattr(scenario, "faults", ()):
+        if f.kind in keys:
+            kw, kz = keys[f.kind]
+            out[kw], out[kz] = f.faulty_point
+    return out
 
 
 def diagnoser_component(scenario, values: Optional[Mapping[str, Any]] = None,
@@ -677,7 +747,8 @@ def diagnoser_component(scenario, values: Optional[Mapping[str, Any]] = None,
         tv, cp = _turbine_values(scenario)
     except Exception:  # pragma: no cover - a turbine file without these keys
         tv, cp = {}, (0.5176, 116.0, 0.4, 5.0, 21.0, 0.0068, 0.08, 0.035)
-    cfg = DIAGNOSER_PARAMS.resolve(tv, load_diagnoser_file(), values, overrides,
+    cfg = DIAGNOSER_PARAMS.resolve(tv, _fault_model_values(scenario), load_diagnoser_file(), values,
+                                   overrides,
                                    file=getattr(scenario, "source", None), prefix="fault_diagnoser")
     cfg["dt"] = scenario.dt
     cfg["ftc_applied"] = bool(ftc_applied)

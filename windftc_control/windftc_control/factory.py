@@ -144,12 +144,35 @@ def _torque(controllers: Mapping[str, Any], dt: float, base: Optional[Path], fil
     return comp
 
 
+def turbine_noise(scenario) -> dict:
+    """The observer's noise sigmas (file units) from the scenario's turbine file, their home.
+
+    The plant draws its sensor noise from the same numbers, so a turbine file
+    with other noise (``odgaard2013_4p8mw.yaml``) moves the observer's
+    thresholds with it.
+    """
+    import math
+
+    from windftc_plant.factory import resolve_turbine_file
+    from windftc_plant.params import TurbineParams
+
+    tp = TurbineParams.load(resolve_turbine_file(scenario.turbine, _base(scenario)))
+    return {"sigma_beta_deg": math.degrees(tp.sigma_beta), "sigma_omega_r": tp.sigma_omega_r,
+            "sigma_omega_g": tp.sigma_omega_g}
+
+
+def observer_file_values(scenario) -> dict:
+    """``sensor_observer.yaml`` (or the scenario's observer file) with the turbine's noise sigmas."""
+    c = controllers_config(scenario.controllers, scenario.source)["observer"]
+    return {**load_observer_file(_path(c["params_file"], _base(scenario))), **turbine_noise(scenario)}
+
+
 def _observer(controllers: Mapping[str, Any], base: Optional[Path], file,
-              values: Optional[Mapping[str, Any]] = None):
+              values: Optional[Mapping[str, Any]] = None, noise: Optional[Mapping[str, Any]] = None):
     c = controllers_config(controllers, file)["observer"]
     if not c["enabled"]:
         return PassThroughObserverComponent()
-    cfg = {**load_observer_file(_path(c["params_file"], base)), **(values or {})}
+    cfg = {**load_observer_file(_path(c["params_file"], base)), **(noise or {}), **(values or {})}
     comp = SensorObserverComponent(OBSERVER_PARAMS.to_si(cfg))
     comp.reset()
     return comp
@@ -184,19 +207,20 @@ def torque_component(scenario, values: Optional[Mapping[str, Any]] = None, **par
 def observer_component(scenario, values: Optional[Mapping[str, Any]] = None, **params: Any):
     """The scenario's sensor observer (or the pass-through one when disabled), reset."""
     return _observer(scenario.controllers, _base(scenario), scenario.source,
-                     {**dict(values or {}), **params})
+                     {**dict(values or {}), **params}, turbine_noise(scenario))
 
 
 def injector_component(scenario, base_dir=None, **params: Any):
     """The diagram's ``fault_injector`` block: the scenario's fault windows on the turbine's
-    nominal pitch actuator (:func:`turbine_nominals`); ``params`` override it."""
+    nominal pitch actuator and drivetrain efficiency (:func:`turbine_nominals`); ``params`` override it."""
     from windftc_faults.injector import injector_component as build
 
     return build(scenario, **{**turbine_nominals(scenario, base_dir), **params})
 
 
 def turbine_nominals(scenario, base_dir: Optional[Union[str, Path]] = None) -> Dict[str, float]:
-    """``{'omega_n0', 'zeta0'}`` of the scenario's turbine file (``pitch.omega_n``, ``pitch.zeta``).
+    """``{'omega_n0', 'zeta0', 'eta_dt0'}`` of the scenario's turbine file (pitch.omega_n, pitch.zeta,
+    drivetrain.eta_dt).
 
     The file is resolved as the plant resolves it
     (:func:`windftc_plant.factory.resolve_turbine_file`, relative to the
@@ -210,7 +234,8 @@ def turbine_nominals(scenario, base_dir: Optional[Union[str, Path]] = None) -> D
     path = resolve_turbine_file(scenario.turbine, Path(base_dir) if base_dir else None)
     tp = TurbineParams.load(path)
     out = {}
-    for name, key, value in (("omega_n0", "pitch.omega_n", tp.omega_n), ("zeta0", "pitch.zeta", tp.zeta)):
+    for name, key, value in (("omega_n0", "pitch.omega_n", tp.omega_n), ("zeta0", "pitch.zeta", tp.zeta),
+                             ("eta_dt0", "drivetrain.eta_dt", tp.eta_dt)):
         problem = INJECTOR_SCHEMA[name].check(value)
         if problem:
             raise ConfigError(path, key, problem)
@@ -259,4 +284,5 @@ def build_observer(cfg: Mapping[str, Any], base: Optional[Path] = None, file=Non
 
 __all__ = ["SCHEMA", "controllers_config", "pitch_component", "torque_component", "observer_component",
            "injector_component", "turbine_nominals",
+           "observer_file_values", "turbine_noise",
            "TupleStep", "build_pitch", "build_torque", "build_observer"]

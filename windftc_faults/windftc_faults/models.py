@@ -13,7 +13,10 @@ The thesis' fault classes (Table ``tab:4-1``, Section ``sec:4.2.4``):
   ``GrindEQ__4-7_``), +5/10/50/100 %;
 * F8 converter torque offset (fault 8 of Odgaard et al. 2013, not in the
   thesis): an additive offset on the generator torque, applied by the plant
-  on the converter's torque reference (``tau_g_offset`` plant parameter).
+  on the converter's torque reference (``tau_g_offset`` plant parameter);
+* benchmark fault 9 (Odgaard et al. 2013), a drivetrain efficiency change
+  (``drivetrain_efficiency``, class F7 with the friction fault): eta_dt of eq.
+  ``GrindEQ__4-7_`` becomes ``value`` (0.97 -> 0.92 in the benchmark).
 
 A :class:`FaultSpec` is the immutable description of one fault *window*; its
 activation ``a(t)`` in ``[0, 1]`` is 0 outside ``[start, end)``, rises
@@ -27,6 +30,8 @@ blends linearly with ``a``, so a ramp is a slowly developing fault:
   eq. ``GrindEQ__4-FF1_``
 * ``drivetrain_friction``: ``friction_factor = 1 + a * severity``
 * ``converter_offset``: ``tau_g_offset = a * value`` [N*m]
+* ``drivetrain_efficiency``: ``eta_dt_factor = 1 + a * (value / eta_dt0 - 1)``, so
+  eta_dt = value at a = 1 (eta_dt0 the turbine file's)
 """
 from __future__ import annotations
 

@@ -30,7 +30,7 @@ ZETA_HAC = 0.45
 
 SENSOR_KINDS = ("sensor_fixed", "sensor_gain")
 PITCH_KINDS = ("pitch_hydraulic", "pitch_air")
-SYSTEM_KINDS = ("drivetrain_friction", "converter_offset")
+SYSTEM_KINDS = ("drivetrain_friction", "converter_offset", "drivetrain_efficiency")
 #: Chapter 5 (issue 8): partial generator-torque loss, applied by the ch5 torque_loss block.
 ACTUATOR_KINDS = ("torque_loss",)
 KINDS = SENSOR_KINDS + PITCH_KINDS + SYSTEM_KINDS + ACTUATOR_KINDS
@@ -133,6 +133,9 @@ class FaultSpec:
         elif self.kind == "converter_offset":
             if self.value is None or not math.isfinite(self.value) or abs(self.value) > 1e4:
                 return "converter_offset needs a finite value (N*m), |value| <= 1e4"
+        elif self.kind == "drivetrain_efficiency":
+            if self.value is None or not (0.1 <= self.value <= 1.0):
+                return "drivetrain_efficiency needs the faulty eta_dt as value, in [0.1, 1]"
         else:
             if self.severity is None or self.severity < -0.9:
                 return "friction severity must be >= -0.9 (friction_factor = 1 + severity)"
@@ -171,6 +174,8 @@ class FaultSpec:
             return ("tau_g_ref",)
         if self.kind == "converter_offset":
             return ("tau_g_offset",)
+        if self.kind == "drivetrain_efficiency":
+            return ("eta_dt_factor",)
         return ("friction_factor",)
 
     def describe(self) -> str:
@@ -185,6 +190,8 @@ class FaultSpec:
             what = f"pitch actuator {self.blade} {self.kind[6:]} f={self.severity:g}"
         elif self.kind == "converter_offset":
             what = f"converter torque offset {self.value:g} N*m"
+        elif self.kind == "drivetrain_efficiency":
+            what = f"drivetrain efficiency eta_dt -> {self.value:g}"
         elif self.kind in ACTUATOR_KINDS:
             what = f"generator torque loss zeta_f (eq. ENERGIES__9_) x{self.severity:g}"
         else:

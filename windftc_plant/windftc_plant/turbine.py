@@ -44,7 +44,7 @@ from .aero import Aerodynamics
 from .converter import GeneratorConverter
 from .drivetrain import TwoMassDrivetrain
 from .kernel import PLANT_SCHEMA
-from .params import TurbineParams
+from .params import REALISATIONS, TurbineParams
 from .pitch import PitchActuator
 from .sensors import noise_table
 from .wind import WindField
@@ -200,7 +200,8 @@ class TurbineComponent(Component):
         self.aero = Aerodynamics(p.radius, p.air_density, p.cp_coefficients)
         self._mean_factor = self.wind.mean_factor()
         self._params = PLANT_SCHEMA.pack({**p.si_values(), "dt": self.dt,
-                                          "substeps": self.substeps})
+                                          "substeps": self.substeps,
+                                          "pitch_benchmark": REALISATIONS.index(p.pitch_realisation)})
         self._state = np.zeros(K.N_STATE)
         self._shear = self.wind.shear_table
         self._gen = np.random.default_rng(self.seed)
@@ -242,6 +243,7 @@ class TurbineComponent(Component):
         s[K.S_OMEGA_N:K.S_OMEGA_N + 3] = p.omega_n
         s[K.S_ZETA:K.S_ZETA + 3] = p.zeta
         s[K.S_FRICTION] = 1.0
+        s[K.S_ETA_FACTOR] = 1.0
         K.refresh(s, self._params, self._hub, self._shear)
 
     # ------------------------------------------------------------ tables
@@ -288,7 +290,7 @@ class TurbineComponent(Component):
 
     def plant_params(self) -> np.ndarray:
         """The plant parameters in force (``plant_params`` channel order), a copy."""
-        return self._state[K.S_OMEGA_N:K.S_TAU_OFFSET + 1].copy()
+        return self._state[K.S_OMEGA_N:K.S_ETA_FACTOR + 1].copy()
 
     def hold_inputs(self):
         """Update inputs that keep the present pitch, torque and dynamics (``UPDATE_INPUTS`` order)."""
@@ -342,7 +344,7 @@ class BenchmarkTurbine:
         self.seed, self.dt, self.substeps = c.seed, c.dt, c.substeps
         self.aero = c.aero
         self._pitch = tuple(PitchActuator(p.omega_n, p.zeta, p.beta_min, p.beta_max,
-                                          p.beta_rate_max) for _ in range(3))
+                                          p.beta_rate_max, p.pitch_realisation) for _ in range(3))
         self._converter = GeneratorConverter(p.alpha_gc, p.eta_g)
         self._drivetrain = TwoMassDrivetrain.from_params(p)
         self._raw, self._tru = port("sensors_raw"), port("truth")
@@ -433,19 +435,24 @@ class BenchmarkTurbine:
 
     # ------------------------------------------------------------ inputs
     def apply_params(self, plant_params: Sequence[float]) -> None:
-        """Set fault parameters, ``PLANT_PARAM_CHANNELS`` order:
-        omega_n1..3, zeta1..3, friction_factor[, tau_g_offset (N m, default 0)]."""
+        """Set fault parameters, ``PLANT_PARAM_CHANNELS`` order: omega_n1..3, zeta1..3,
+        friction_factor[, tau_g_offset (N m, default 0)[, eta_dt_factor (default 1)]]."""
         pp = tuple(plant_params)
         if pp == self._pp:
             return
         pp = tuple(float(x) for x in pp)
         if len(pp) == 7:
             pp = pp + (0.0,)
+        if len(pp) == 8:
+            pp = pp + (1.0,)
         if len(pp) != K.N_PLANT_PARAMS:
             raise ValueError(f"expected {K.N_PLANT_PARAMS} plant parameters, got {len(pp)}")
         if not all(x > 0.0 for x in pp[:7]):
             raise ValueError(f"omega_n, zeta and friction factor must be > 0, got {pp}")
-        self.component.state[K.S_OMEGA_N:K.S_TAU_OFFSET + 1] = pp
+        c = self.component
+        if K.set_plant_params(c.state, c.arrays()[1], np.asarray(pp, dtype=np.float64)):
+            c.refresh()
+            self._ver += 1
         self._pp = pp
 
     # ------------------------------------------------------------ dynamics
