@@ -1,4 +1,4 @@
-"""The plant-side supervisor in-process (pure NumPy) and the stamp guard of the node inputs."""
+"""The plant-side supervisor in-process (pure NumPy) (the stamp guard: test_stamp_guard.py)."""
 from __future__ import annotations
 
 import math
@@ -6,7 +6,6 @@ import math
 import numpy as np
 import pytest
 
-from windftc_interfaces.rosio import StampGuard
 from windftc_plant.supervisor import (NO_COMMANDS, NONE, OVERSPEED, PITCH_TIMEOUT, TORQUE_TIMEOUT,
                                       Supervisor, age_in_periods)
 
@@ -69,18 +68,3 @@ def test_nan_speed_counts_as_overspeed_and_age_helper():
     assert age_in_periods(1.0, 1.0, DT) == 0
     assert age_in_periods(1.03, 1.0, DT) == 3
     assert age_in_periods(1.0, None, DT) > 1000
-
-
-def test_stamp_guard_rejects_without_moving_the_reference():
-    g = StampGuard(max_jump=1.0, resync_after=3)
-    assert g.check(10) == ""
-    g.accept(10_000_000)
-    assert g.check(10_000_000) == ""  # a repeat (lockstep re-send)
-    assert "before" in g.check(9_000_000)
-    future = int(1e5 * 1e9)
-    assert "after" in g.check(future)
-    assert not g.out_of_sequence(future)  # one bit flip: rejected, reference unchanged
-    assert g.ref_ns == 10_000_000 and g.check(20_000_000) == ""
-    # a publisher restarted on a new timeline: adopted after 3 consistent samples
-    assert not g.out_of_sequence(future + 10)
-    assert g.out_of_sequence(future + 20)

@@ -123,6 +123,16 @@ class BlockNode(WindftcNode):
             self._try_step()
         return cb
 
+    def vector_inputs(self):
+        return list(self.inputs.values())
+
+    def input_resynced(self, vin, ns: int) -> None:
+        # A new timeline on one input (StampGuard): forget the last stamp and the
+        # partial sets of the old one, or every later sample would be 'stale'.
+        self._last_ns, self._cache = None, None
+        for p in self._pending.values():
+            p.clear()
+
     def _try_step(self) -> None:
         if not self._ready:
             return

@@ -9,6 +9,7 @@ node never crashes on input.
 """
 from __future__ import annotations
 
+import math
 import os
 import signal
 import struct
@@ -46,49 +47,93 @@ def best_effort_qos(spec: QosSpec) -> QoSProfile:
                       history=HistoryPolicy.KEEP_LAST, depth=max(spec.depth, 10))
 
 
-class StampGuard:
-    """Rejects implausible stamps without letting them move the node's clock.
+#: Fastest a stream's stamps may advance, in stamp seconds per wall second (a wall-clock
+#: plant runs at ``realtime_factor`` <= this; lockstep advances one period per sample).
+STAMP_RATE_MAX = 4.0
+#: An input with a matched publisher but no sample for this long (s), after samples had
+#: arrived, is re-subscribed: a DDS reader stream can stall for good (a zero-length sample).
+INPUT_STALL_RESUBSCRIBE = 1.0
 
-    A stamp older than the last accepted one, or more than ``max_jump`` seconds
-    ahead of it, is out of sequence: rejected, and the reference is unchanged,
-    so one corrupted stamp (a bit flip, a NaN sample stamped 1e5 s) cannot
-    freeze the node.  Only if ``resync_after`` consecutive out-of-sequence
-    stamps agree with each other (increasing, each within ``max_jump`` of the
-    previous one: a restarted or re-based publisher) is the new timeline
-    adopted.  A repeat of the last stamp is in sequence (lockstep re-sends).
+
+class StampGuard:
+    """Decides which input stamps may move a node's timeline (the contract: ``docs/ros2.md``).
+
+    A stream advances by about one period per sample: ``ref + period`` in
+    lockstep, and in wall-clock mode no faster than :data:`STAMP_RATE_MAX`
+    stamp seconds per wall second since the last accepted sample.  So a stamp
+    is *in sequence* if it repeats the last accepted one (a lockstep re-send)
+    or lies in ``(ref, ref + allowed]`` with ``allowed = 2 period +
+    STAMP_RATE_MAX * wall elapsed``, capped at ``max_jump``.  Anything else (a
+    stamp bit flip, a NaN sample stamped 1e5 s, a stamp going backwards) is
+    rejected and leaves the reference unchanged, so one bad sample can never
+    become the timeline.  A new timeline (a restarted or re-based publisher)
+    is adopted only after ``resync_after`` consecutive rejected samples that
+    are in sequence with each other (repeats included: a restarted lockstep
+    plant re-sends its first sample); any accepted sample in between clears
+    the candidates.  The first sample ever is accepted as it is.
     """
 
-    def __init__(self, max_jump: float = 1.0, resync_after: int = 3):
+    def __init__(self, period: float = 0.0, max_jump: float = 1.0, resync_after: int = 3):
+        if not (math.isfinite(period) and period >= 0 and math.isfinite(max_jump) and max_jump > 0):
+            raise ValueError(f"StampGuard: period {period!r} and max_jump {max_jump!r} "
+                             "must be finite, period >= 0 and max_jump > 0")
+        self.period_ns = int(round(period * 1e9))
         self.max_jump_ns = int(max_jump * 1e9)
-        self.resync_after = int(resync_after)
+        self.resync_after = max(1, int(resync_after))
         self.ref_ns: Optional[int] = None
-        self._cand: List[int] = []
+        self.ref_wall = 0.0
+        self._cand: List[Tuple[int, float]] = []
+        self.resyncs = 0
 
-    def check(self, ns: int) -> str:
-        """``''`` if ``ns`` is plausible, else the reason.  Does not change the reference."""
-        if self.ref_ns is None:
+    def allowed_ns(self, wall_elapsed: float) -> int:
+        """Largest advance of the stamp accepted ``wall_elapsed`` s after the reference sample."""
+        rate = int(STAMP_RATE_MAX * max(0.0, wall_elapsed) * 1e9)
+        return min(self.max_jump_ns, 2 * self.period_ns + rate) if self.period_ns \
+            else self.max_jump_ns
+
+    def check(self, ns: int, wall: float) -> str:
+        """``''`` if stamp ``ns`` (received at monotonic ``wall``) is in sequence, else why not.
+
+        Does not change the reference.
+        """
+        if self.ref_ns is None or ns == self.ref_ns:
             return ""
         if ns < self.ref_ns:
             return f"stamp {ns * 1e-9:.6f} s before the last accepted {self.ref_ns * 1e-9:.6f} s"
-        if ns - self.ref_ns > self.max_jump_ns:
-            return (f"stamp {ns * 1e-9:.6f} s more than {self.max_jump_ns * 1e-9:g} s after "
+        allowed = self.allowed_ns(wall - self.ref_wall)
+        if ns - self.ref_ns > allowed:
+            return (f"stamp {ns * 1e-9:.6f} s more than {allowed * 1e-9:.3g} s after "
                     f"the last accepted {self.ref_ns * 1e-9:.6f} s")
         return ""
 
-    def out_of_sequence(self, ns: int) -> bool:
-        """Note an out-of-sequence (but otherwise valid) sample; True if the timeline re-syncs."""
+    def out_of_sequence(self, ns: int, wall: float) -> bool:
+        """Note a rejected (but otherwise valid) sample; True if it completes a re-sync."""
         c = self._cand
-        if c and not (0 < ns - c[-1] <= self.max_jump_ns):
-            c.clear()
-        c.append(ns)
+        if c:
+            last_ns, last_wall = c[-1]
+            if not 0 <= ns - last_ns <= self.allowed_ns(wall - last_wall):
+                c.clear()
+        c.append((ns, wall))
         if len(c) >= self.resync_after:
             c.clear()
+            self.resyncs += 1
             return True
         return False
 
-    def accept(self, ns: int) -> None:
-        self.ref_ns = ns
+    def accept(self, ns: int, wall: float) -> None:
+        self.ref_ns, self.ref_wall = ns, wall
         self._cand.clear()
+
+    def offer(self, ns: int, wall: float) -> Tuple[str, bool]:
+        """Judge a valid sample: ``(reason, resynced)``; an empty reason means accepted
+        (the reference moved to ``ns``), ``resynced`` that it completed a re-sync."""
+        problem = self.check(ns, wall)
+        resynced = bool(problem) and self.out_of_sequence(ns, wall)
+        if resynced:
+            problem = ""
+        if not problem:
+            self.accept(ns, wall)
+        return problem, resynced
 
 
 class HopTimer:
@@ -136,6 +181,13 @@ class RejectCounter:
         self.counts: Dict[str, int] = {}
         self.reasons: Dict[str, str] = {}
         self.accepted: Dict[str, int] = {}
+        self.stalls: Dict[str, int] = {}
+        self.stall_reasons: Dict[str, str] = {}
+
+    def stall(self, topic: str, reason: str) -> None:
+        """An input stream that stopped and was restored by re-subscribing."""
+        self.stalls[topic] = self.stalls.get(topic, 0) + 1
+        self.stall_reasons[topic] = reason
 
     def reject(self, topic: str, reason: str) -> None:
         self.counts[topic] = self.counts.get(topic, 0) + 1
@@ -185,9 +237,50 @@ class VectorInput:
         # A reliable reader does not match a best-effort publisher (the sensor-data QoS of
         # real drivers).  Watch the topic's publishers and, when a best-effort one shows up,
         # re-subscribe best effort (which matches both kinds), with a log line.
-        self._qos_timer = node.create_timer(0.25, self._check_publishers)
-        self.guard = StampGuard(getattr(node, "max_stamp_jump", 1.0))
+        self._qos_timer = node.create_timer(0.25, self._watch)
+        rate = self.topic.rate_hz
+        self.guard = StampGuard(1.0 / rate if rate > 0 else 0.0, getattr(node, "max_stamp_jump", 1.0))
         self.last_wall: Optional[float] = None
+        #: monotonic time of the last message of any kind (rejected ones included)
+        self.last_msg_wall: Optional[float] = None
+        self._resubscribed_at: Optional[float] = None
+        self.stalls = 0
+
+    def _subscribe(self) -> None:
+        qos = qos_profile(self.topic.qos) if self.reliable else best_effort_qos(self.topic.qos)
+        self.sub = self.node.create_subscription(JointState, self.name, self._on_msg, qos, raw=True)
+
+    def _watch(self) -> None:
+        self._check_publishers()
+        self._check_stall()
+
+    def _check_stall(self) -> None:
+        """Re-subscribe an input whose stream stopped although its publisher is still matched.
+
+        A reliable DDS reader that was sent a zero-length sample receives nothing from
+        that writer afterwards (measured with Fast DDS); a fresh reader does.  Queued
+        samples are taken first, so a node that was merely starved of CPU loses nothing.
+        Silent at the end of a run too: the re-subscription is then counted only if
+        samples arrive on the new reader (a stall it repaired).
+        """
+        last = self.last_msg_wall
+        if last is None or time.monotonic() - last < INPUT_STALL_RESUBSCRIBE:
+            return
+        try:
+            if self.sub.get_publisher_count() == 0:
+                return
+            taken = self.sub.handle.take_message(JointState, True)
+        except Exception:  # the context is going down
+            return
+        if taken is not None:
+            self._on_msg(taken[0])
+            return
+        self.node.get_logger().debug(f"{self.name}: silent for {time.monotonic() - last:.1f} s "
+                                     "with a matched publisher: re-subscribing")
+        self.node.destroy_subscription(self.sub)
+        self._subscribe()
+        self._resubscribed_at = last
+        self.last_msg_wall = None
 
     def _check_publishers(self) -> None:
         if not self.reliable:
@@ -201,10 +294,8 @@ class VectorInput:
                 f"{self.name}: a best-effort publisher appeared; subscribing best effort "
                 "(a reliable reader would not match it)")
             self.node.destroy_subscription(self.sub)
-            self.sub = self.node.create_subscription(JointState, self.name, self._on_msg,
-                                                     best_effort_qos(self.topic.qos), raw=True)
             self.reliable = False
-            self._qos_timer.cancel()
+            self._subscribe()
 
     def _decode(self, data: bytes) -> Tuple[float, Optional[Tuple[float, ...]], str]:
         if len(data) >= self.codec.size and data[12:12 + self._plen] == self._prefix:
@@ -229,8 +320,18 @@ class VectorInput:
         return (t, None, problem) if problem else (t, values, "")
 
     def _on_msg(self, data: bytes) -> None:
+        wall = time.monotonic()
+        self.last_msg_wall = wall
+        if self._resubscribed_at is not None:  # a stall that the re-subscription repaired
+            self.stalls += 1
+            self.node.rejects.stall(self.name, f"no sample for {wall - self._resubscribed_at:.1f} s "
+                                    "with a matched publisher; re-subscribing restored the stream")
+            self.node.get_logger().warning(f"{self.name}: input stream stalled for "
+                                           f"{wall - self._resubscribed_at:.1f} s; re-subscribed")
+            self._resubscribed_at = None
         try:
-            t, values, problem = self._decode(data)
+            t, values, problem = self._decode(data) if len(data) else (
+                self.last_t or 0.0, None, "empty message (0 bytes)")
         except Exception as exc:  # malformed beyond the checks: never crash
             t, values, problem = (self.last_t or 0.0), None, f"undecodable: {exc}"
         if values is not None:
@@ -239,12 +340,19 @@ class VectorInput:
             except (OverflowError, ValueError):
                 ns, problem, values = 0, f"bad stamp {t!r}", None
         if values is not None:
-            problem = self.guard.check(ns)
-            if problem and self.guard.out_of_sequence(ns):
-                self.node.get_logger().warning(
-                    f"{self.name}: {self.guard.resync_after} consistent samples on a new "
-                    f"timeline (t={t:.3f} s): re-synchronised")
-                problem = ""
+            horizon = getattr(self.node, "stamp_horizon_ns", None)
+            limit = horizon() if horizon is not None else None
+            if limit is not None and ns > limit:
+                # a stamp the local clock has not reached: never fresh, never a new timeline
+                problem = (f"stamp {t:.6f} s ahead of the local clock {limit * 1e-9:.6f} s")
+            else:
+                was = self.guard.ref_ns
+                problem, resynced = self.guard.offer(ns, wall)
+                if resynced:
+                    self.node.get_logger().warning(
+                        f"{self.name}: {self.guard.resync_after} consistent samples on a new "
+                        f"timeline (t={t:.3f} s, was {was * 1e-9:.3f} s): re-synchronised")
+                    self.node.input_resynced(self, ns)
         if problem or values is None:
             # A rejected message changes no state: not the last value, not the clock.
             self.node.rejects.reject(self.name, problem)
@@ -253,10 +361,9 @@ class VectorInput:
                 throttle_duration_sec=2.0)
             self._cb(t, self.last, False)
             return
-        self.guard.accept(ns)
         self.node.rejects.accept(self.name)
         self.last, self.last_t = values, t
-        self.last_wall = time.monotonic()
+        self.last_wall = wall
         self._cb(t, values, True)
 
 
@@ -330,6 +437,10 @@ class WindftcNode(Node):
         """Extra key/values a node reports (override)."""
         return {}
 
+    def input_resynced(self, vin: "VectorInput", ns: int) -> None:
+        """``vin`` adopted a new timeline at stamp ``ns`` (:class:`StampGuard`); override to
+        forget the node's own last-stamp state, which belongs to the old timeline."""
+
     def health_warning(self) -> str:
         """A node-specific warning for the status message (override; empty: none)."""
         return ""
@@ -359,13 +470,18 @@ class WindftcNode(Node):
         st.name = self.get_fully_qualified_name()
         st.hardware_id = "windftc"
         total = self.rejects.total
+        stalls = sum(self.rejects.stalls.values())
         stall = self.stalled()
         health = self.health_warning()
-        st.level = DiagnosticStatus.WARN if (total or stall or health) else DiagnosticStatus.OK
-        st.message = "; ".join(x for x in (health, stall,
-                                           f"{total} rejected messages" if total else "") if x) or "ok"
+        st.level = DiagnosticStatus.WARN if (total or stall or health or stalls) else DiagnosticStatus.OK
+        st.message = "; ".join(x for x in (
+            health, stall, f"{total} rejected messages" if total else "",
+            f"{stalls} stalled input streams restored" if stalls else "") if x) or "ok"
         kv = {f"rejected {t}": str(n) for t, n in self.rejects.counts.items()}
         kv.update({f"last reason {t}": r for t, r in self.rejects.reasons.items()})
+        kv.update({f"input stalls {t}": str(n) for t, n in self.rejects.stalls.items()})
+        kv.update({f"stamp re-syncs {i.name}": str(i.guard.resyncs)
+                   for i in getattr(self, "vector_inputs", lambda: [])() if i.guard.resyncs})
         kv.update({f"accepted {t}": str(n) for t, n in self.rejects.accepted.items()})
         if self.param_changes:
             kv["parameter changes"] = str(len(self.param_changes))
@@ -591,6 +707,12 @@ class TransformNode(WindftcNode):
 
     def vector_inputs(self):
         return [self.input]
+
+    def input_resynced(self, vin, ns: int) -> None:
+        # The input follows a new timeline: the last processed stamp and the stepping
+        # anchor belong to the old one (else every later sample would be 'stale').
+        self._last_ns = self._step_ns = None
+        self._cache = None
 
     def set_period(self, dt: float) -> None:
         """The component's sample period: step once per ``dt`` of stamp time (see class doc).

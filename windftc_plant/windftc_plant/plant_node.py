@@ -288,6 +288,15 @@ class PlantNode(WindftcNode):
 
         return cdr.time_ns(*cdr.split_time(self.plant.t))
 
+    def stamp_horizon_ns(self) -> int:
+        """Latest plausible command stamp: the sample published last, plus half a period.
+
+        A command stamped later answers a sample that does not exist yet: it is rejected
+        (:class:`~windftc_interfaces.rosio.VectorInput`), so in wall-clock mode it is never
+        applied as fresh, and in lockstep it never fills a slot.
+        """
+        return self._ns() + int(0.5 * self.dt * 1e9)
+
     def vector_inputs(self):
         return list(self.inputs.values())
 
