@@ -72,11 +72,21 @@ def test_fuzz_every_input(ros, module, node_name, inputs, out_key, params):
                                      qos_profile(TOPICS[out_key].qos))
         assert spin_until(ex, lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
                           and node_name in diags.last, 60), "node did not start"
+        t0 = 1.0
+        if node_name == "plant":  # commands must not be stamped ahead of the plant's own clock
+            from rosgraph_msgs.msg import Clock
+
+            clock = []
+            node.create_subscription(Clock, TOPICS["clock"].name, clock.append,
+                                     qos_profile(TOPICS["clock"].qos))
+            assert spin_until(ex, lambda: clock and clock[-1].clock.sec >= 1, 30)
+            t0 = clock[-1].clock.sec - 0.5
         for key, pub in pubs.items():
-            pub.publish(joint_state(1.0, good_values(key), layout(key)))
-            for m in bad_messages(key, 1.0, rng):
+            pub.publish(joint_state(t0, good_values(key), layout(key)))
+            for m in bad_messages(key, t0, rng):
                 pub.publish(m)
-            pub.publish(joint_state(1.2, good_values(key), layout(key)))
+            # in sequence (one period on): a valid sample far ahead would be a stamp jump
+            pub.publish(joint_state(t0 + 0.01, good_values(key), layout(key)))
         if node_name == "fault_injector":  # its string input too
             cmd = node.create_publisher(String, TOPICS["fault_command"].name,
                                         qos_profile(TOPICS["fault_command"].qos))
@@ -95,7 +105,7 @@ def test_fuzz_every_input(ros, module, node_name, inputs, out_key, params):
         assert spin_until(ex, counted, 30), {k: diags.get(node_name, f"rejected {TOPICS[k].name}")
                                              for k in inputs}
         if out_key:  # still controlled: the valid sample after the fuzz is answered
-            assert spin_until(ex, lambda: any(stamp(m) == pytest.approx(1.2) for m in got), 20)
+            assert spin_until(ex, lambda: any(stamp(m) == pytest.approx(t0 + 0.01) for m in got), 20)
         if node_name == "fault_injector":
             assert spin_until(ex, lambda: int(diags.get(
                 node_name, f"rejected {TOPICS['fault_command'].name}") or 0) >= 4, 20)

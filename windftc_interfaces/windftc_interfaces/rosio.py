@@ -335,11 +335,9 @@ class VectorInput:
         except Exception as exc:  # malformed beyond the checks: never crash
             t, values, problem = (self.last_t or 0.0), None, f"undecodable: {exc}"
         if values is not None:
-            try:
-                ns = int(round(t * 1e9))
-            except (OverflowError, ValueError):
-                ns, problem, values = 0, f"bad stamp {t!r}", None
-        if values is not None:
+            # the stamp as the exact integer of header.stamp (a float of seconds loses
+            # nanoseconds beyond 2**53 ns, about 104 days)
+            ns = cdr.time_ns(*cdr._STAMP.unpack_from(data, 4))
             horizon = getattr(self.node, "stamp_horizon_ns", None)
             limit = horizon() if horizon is not None else None
             if limit is not None and ns > limit:
