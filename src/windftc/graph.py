@@ -195,7 +195,7 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
     try:
         recorder = spawn("recorder", [python, "-m", "windftc.record", str(bagdir),
                                       "--wait-for", "clock", *dia.vector_topics,
-                                      "--topics", *dia.recorded_topics(),
+                                      "--dt", repr(sc.dt), "--topics", *dia.recorded_topics(),
                                       *(("applied", "supervisor_command") if wall else ())])
         if foxglove is not None:
             spawn("foxglove", [python, "-m", "windftc.foxglove_bridge", "--scenario", str(scen),

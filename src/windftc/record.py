@@ -3,7 +3,12 @@
 Subscriptions are *raw*: the CDR bytes are written exactly as received.  Log
 times are the sample's own stamp (sim time) for stamped messages and the last
 ``/clock`` otherwise, so the bag's timeline is simulation time.  A repeated
-sample (the plant re-sending after a lost message) is recorded once.
+sample (the plant re-sending after a lost message) is recorded once.  A stamped
+message whose stamp the nodes' own :class:`~windftc_interfaces.rosio.StampGuard`
+rejects (a bit flip, a sample stamped 1e5 s: out of sequence on its topic) is
+not written, since its stamp would be its log time and stretch the bag's
+timeline to it; it is counted and logged, and the nodes' rejections of it are in
+the bag's ``/diagnostics``.
 
 The bag is finished (MCAP summary + ``metadata.yaml``) on the plant's
 ``done``, on SIGINT/SIGTERM, or when the process is asked to stop in any
@@ -14,6 +19,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import signal
+import struct
 import sys
 import time
 from pathlib import Path
@@ -32,7 +38,7 @@ RECORDED = CH4.recorded_topics()
 #: Wall-clock seconds after which the recorder closes (and flushes) its MCAP chunk.
 RECORDER_CHUNK_AGE = 0.5
 from windftc_interfaces.fastspin import spin
-from windftc_interfaces.rosio import qos_profile
+from windftc_interfaces.rosio import StampGuard, qos_profile
 
 from .bag import BagWriter
 
@@ -49,7 +55,7 @@ def msg_class(msg_type: str):
 class Recorder(Node):
     def __init__(self, bagdir: Path, keys: Sequence[str] = RECORDED,
                  wait_for: Sequence[str] = (), snapshots: Optional[dict] = None,
-                 idle_close: float = 1.0):
+                 idle_close: float = 1.0, dt: Optional[float] = None):
         super().__init__("windftc_recorder")
         topics = [TOPICS[k] for k in keys]
         # zstd chunks, as the in-process runner: BagWriter.write sustains ~0.8 M msg/s
@@ -58,9 +64,11 @@ class Recorder(Node):
         # chunks closed at least every 0.5 s of wall time: a SIGKILLed run keeps all but that
         self.writer = BagWriter(bagdir, topics, snapshots, compression="zstd",
                                 max_chunk_age=RECORDER_CHUNK_AGE)
+
         self.clock_ns = 0
         self.last_ns: Dict[str, int] = {}
         self.duplicates = 0
+        self.bad_stamps: Dict[str, int] = {}
         self.received = 0
         self.exit_code = 0
         self._done_at: Optional[float] = None
@@ -69,8 +77,11 @@ class Recorder(Node):
         self.subs = {}
         for t in topics:
             stamped = t.msg_type in _STAMPED
+            guard = StampGuard(1.0 / t.rate_hz if t.rate_hz > 0 else 0.0) if stamped else None
+            if guard is not None and dt:
+                guard.widen(dt)
             self.subs[t.key] = self.create_subscription(
-                msg_class(t.msg_type), t.name, self._make_cb(t.name, stamped, t.key == "clock"),
+                msg_class(t.msg_type), t.name, self._make_cb(t.name, guard, t.key == "clock"),
                 qos_profile(t.qos), raw=True)
         self.create_subscription(String, TOPICS["run_status"].name, self._on_status,
                                  qos_profile(TOPICS["run_status"].qos))
@@ -85,17 +96,27 @@ class Recorder(Node):
         self._ready = False
         self.create_timer(0.05, self._tick)
 
-    def _make_cb(self, name: str, stamped: bool, is_clock: bool):
+    def _make_cb(self, name: str, guard: Optional[StampGuard], is_clock: bool):
         write = self.writer.write
         last = self.last_ns
+        bad = self.bad_stamps
 
         def cb(data: bytes) -> None:
             self.received += 1
-            if stamped:  # periodic diagnostics must not keep a finished run open
-                self._last_msg = time.monotonic()
-                ns = cdr.time_ns(*cdr._STAMP.unpack_from(data, 4))
-                if last.get(name) == ns:
+            if guard is not None:  # periodic diagnostics must not keep a finished run open
+                self._last_msg = now = time.monotonic()
+                try:
+                    ns = cdr.time_ns(*cdr._STAMP.unpack_from(data, 4))
+                except struct.error:  # shorter than a header: nothing to time it by
+                    ns = None
+                if ns is not None and last.get(name) == ns:
                     self.duplicates += 1
+                    return
+                if ns is None or guard.offer(ns, now)[0]:
+                    bad[name] = bad.get(name, 0) + 1
+                    self.get_logger().warning(
+                        f"{name}: message stamped {'?' if ns is None else f'{ns * 1e-9:.6f} s'} "
+                        "out of sequence: not written", throttle_duration_sec=2.0)
                     return
                 last[name] = ns
                 if is_clock:
@@ -137,8 +158,12 @@ class Recorder(Node):
 
     def close(self) -> Path:
         path = self.writer.close()
+        bad = sum(self.bad_stamps.values())
         print(f"bag {path} ({self.writer.message_count} messages, "
-              f"{self.duplicates} repeated samples dropped)", flush=True)
+              f"{self.duplicates} repeated samples dropped"
+              + (f", {bad} out-of-sequence stamps not written: "
+                 + ", ".join(f"{t} {n}" for t, n in self.bad_stamps.items()) if bad else "")
+              + ")", flush=True)
         return path
 
 
@@ -150,6 +175,8 @@ def main(argv=None) -> int:
                     help=f"contract topic keys to record (default: all: {' '.join(RECORDED)})")
     ap.add_argument("--wait-for", nargs="*", default=[],
                     help="topic keys that must have a publisher before 'ready' is announced")
+    ap.add_argument("--dt", type=float, help="the run's sample time (s), if longer than the "
+                    "topics' contract periods: stamps advance by it")
     ap.add_argument("--snapshot", action="append", default=[], metavar="FILE",
                     help="YAML file copied beside the bag (scenario, params, run info)")
     args, ros_args = ap.parse_known_args(argv)
@@ -169,7 +196,7 @@ def main(argv=None) -> int:
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    node = Recorder(args.bagdir, args.topics, args.wait_for, snaps)
+    node = Recorder(args.bagdir, args.topics, args.wait_for, snaps, dt=args.dt)
     try:
         spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):

@@ -67,6 +67,8 @@ class BlockNode(WindftcNode):
         self.stale = 0
         self.steps = 0
         self.inputs = {k: VectorInput(self, k, self._make_cb(k)) for k in self.block.inputs}
+        for vin in self.inputs.values():  # stamps advance by the run's dt (StampGuard)
+            vin.guard.widen(sc.dt)
         self._ready_timer = self.create_timer(0.01, self._check_ready)
         self.add_on_set_parameters_callback(self._on_set)
         self.get_logger().info(f"block {block_name} of diagram {sc.diagram}: "

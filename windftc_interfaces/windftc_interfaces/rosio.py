@@ -85,6 +85,10 @@ class StampGuard:
         self._cand: List[Tuple[int, float]] = []
         self.resyncs = 0
 
+    def widen(self, period: float) -> None:
+        """Use ``period`` if it is longer than the topic's (a scenario with a longer ``dt``)."""
+        self.period_ns = max(self.period_ns, int(round(period * 1e9)))
+
     def allowed_ns(self, wall_elapsed: float) -> int:
         """Largest advance of the stamp accepted ``wall_elapsed`` s after the reference sample."""
         rate = int(STAMP_RATE_MAX * max(0.0, wall_elapsed) * 1e9)
@@ -718,6 +722,7 @@ class TransformNode(WindftcNode):
         Called once the component exists; also compiles its kernels (:meth:`warm_up`).
         """
         self.period_ns = int(round(dt * 1e9))
+        self.input.guard.widen(dt)
         self.warm_up()
         self.open_outputs()
 

@@ -107,6 +107,8 @@ class PlantNode(WindftcNode):
         self._latest = {key: None for key in self.in_keys}
         self._latest_t = {key: None for key in self.in_keys}
         self.inputs = {key: VectorInput(self, key, self._make_cb(key)) for key in self.in_keys}
+        for vin in self.inputs.values():  # commands advance by the run's dt (StampGuard)
+            vin.guard.widen(self.dt)
 
         # ------------------------------------------------------- supervisor
         sup = self.declare_parameter("supervisor", not self.lockstep).value
