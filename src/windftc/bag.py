@@ -544,33 +544,205 @@ class Run:
     params: dict = field(default_factory=dict)
     meta: dict = field(default_factory=dict)
     counts: Dict[str, int] = field(default_factory=dict)
+    #: what was found damaged while reading (one line each; empty for an intact bag)
+    damage: List[str] = field(default_factory=list)
+
+
+from windftc_interfaces.config import ConfigError  # noqa: E402
+
+
+class BagError(ConfigError):
+    """A run directory with nothing readable: one line naming what is missing or damaged."""
+
+    def __init__(self, path: str | Path, problem: str):
+        super().__init__(path, "bag", problem)
+        self.args = (f"{path}: {problem}",)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+#: What reading a damaged MCAP can raise (mcap's own errors, zstd/lz4, short buffers).
+def _damage_errors():
+    from mcap.exceptions import McapError
+
+    errs = [McapError, EOFError, ValueError, KeyError, OSError, struct.error, MemoryError]
+    try:
+        import zstandard
+
+        errs.append(zstandard.ZstdError)
+    except ImportError:  # pragma: no cover - zstd is a dependency
+        pass
+    return tuple(errs)
+
+
+class LayoutMismatch(ValueError):
+    """A topic whose channels are not the contract's: refused, never taken for damage."""
+
+
+def _describe(exc: BaseException) -> str:
+    text = str(exc).splitlines()[0][:120] if str(exc) else ""
+    return f"{type(exc).__name__}{': ' + text if text else ''}"
 
 
 def find_mcap(bagdir: str | Path) -> Path:
+    """The run's MCAP file; :class:`BagError` if the folder, the file or its bytes are missing."""
     p = Path(bagdir)
     if p.is_file() and p.suffix == ".mcap":
-        return p
-    files = sorted(p.glob("*.mcap"))
+        files = [p]
+    elif not p.is_dir():
+        raise BagError(p, "no such run directory")
+    else:
+        files = sorted(p.glob("*.mcap"))
     if not files:
-        raise FileNotFoundError(f"no .mcap file in {p}")
+        raise BagError(p, "no .mcap file in the run directory")
+    if files[0].stat().st_size == 0:
+        raise BagError(files[0], "empty file (0 bytes): nothing recorded")
     return files[0]
 
 
-def iter_raw(bagdir: str | Path) -> Iterator[Tuple[str, str, int, bytes]]:
-    """Yield ``(topic, msg_type, log_time_ns, cdr_bytes)`` in log-time order."""
-    with open(find_mcap(bagdir), "rb") as fh:
-        reader = make_reader(fh)
-        for schema, channel, message in reader.iter_messages(log_time_order=True):
-            yield channel.topic, schema.name if schema else "", message.log_time, message.data
+def read_summary(path: Path):
+    """``(summary, problem)``: the MCAP summary, or None and why it could not be read."""
+    try:
+        with open(path, "rb") as fh:
+            summary = make_reader(fh).get_summary()
+    except _damage_errors() as exc:
+        return None, f"no readable summary ({_describe(exc)}): truncated or overwritten"
+    if summary is None:
+        return None, "no summary (the writer never closed the file)"
+    return summary, ""
+
+
+def _stream_records(path: Path, damage: List[str]):
+    """``(schemas, channels, messages)`` read record by record up to the first damaged one."""
+    from mcap.records import Message
+    from mcap.stream_reader import StreamReader
+
+    schemas, channels, msgs = {}, {}, []
+    with open(path, "rb") as fh:
+        try:
+            for rec in StreamReader(fh, skip_magic=False).records:
+                if isinstance(rec, Schema):
+                    schemas[rec.id] = rec
+                elif isinstance(rec, Channel):
+                    channels[rec.id] = rec
+                elif isinstance(rec, Message):
+                    msgs.append((rec.log_time, rec.channel_id, rec.publish_time, rec.data))
+        except _damage_errors() as exc:
+            damage.append(f"{path}: damaged after {len(msgs)} messages, at byte {fh.tell()} "
+                          f"({_describe(exc)}); using the messages before it")
+    msgs.sort(key=lambda m: m[0])
+    return schemas, channels, msgs
+
+
+def _chunk_records(mm, ci, decompress) -> Iterator[Tuple[int, int, int, bytes]]:
+    """``(log_time, channel, publish_time, data)`` of every message of one chunk."""
+    start = ci.chunk_start_offset + ci.chunk_length - ci.compressed_size
+    if mm[ci.chunk_start_offset] != Opcode.CHUNK:
+        raise ValueError("no chunk record where the index points")
+    (crc,) = struct.unpack_from("<I", mm, ci.chunk_start_offset + 33)  # after op, length, 3 u64
+    raw = bytes(decompress(memoryview(mm)[start:start + ci.compressed_size], ci.uncompressed_size))
+    if len(raw) != ci.uncompressed_size:
+        raise ValueError(f"chunk decompresses to {len(raw)} bytes, not {ci.uncompressed_size}")
+    if crc and zlib.crc32(raw) != crc:
+        raise ValueError("chunk CRC mismatch")
+    o, n = 0, len(raw)
+    while o < n:
+        op = raw[o]
+        (ln,) = struct.unpack_from("<Q", raw, o + 1)
+        if o + 9 + ln > n:
+            raise ValueError(f"record of {ln} bytes runs past the chunk's end")
+        if op == 5:
+            ch, _seq, lt, pt = struct.unpack_from("<HIQQ", raw, o + 9)
+            yield lt, ch, pt, raw[o + _MSG_HDR:o + 9 + ln]
+        o += 9 + ln
+
+
+def iter_records(bagdir: str | Path, damage: Optional[List[str]] = None):
+    """``(channels, schemas, messages)`` of a run, reading around damage.
+
+    ``messages`` yields ``(log_time, channel_id, publish_time, data)`` in log-time
+    order.  With an intact summary every chunk is read on its own: a chunk that
+    does not decompress or parse is skipped (and named in ``damage``), the others
+    are used.  Without one (a truncated file) the records are read up to the first
+    damaged one.  Raises :class:`BagError` only if nothing is readable.
+    """
+    import heapq
+    import mmap
+
+    damage = [] if damage is None else damage
+    path = find_mcap(bagdir)
+    summary, problem = read_summary(path)
+    if summary is None or not summary.chunk_indexes:
+        if problem:
+            damage.append(f"{path}: {problem}; reading it record by record")
+        schemas, channels, msgs = _stream_records(path, damage)
+        if not channels and not msgs:
+            raise BagError(path, f"nothing readable ({damage[-1].split(': ', 1)[-1] if damage else 'no records'})")
+        return channels, schemas, iter(msgs)
+
+    def messages():
+        chunks = sorted(summary.chunk_indexes, key=lambda c: (c.message_start_time, c.chunk_start_offset))
+        bad = []
+        decs: Dict[str, object] = {}
+        with open(path, "rb") as fh:
+            mm = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+        try:
+            heap: List[Tuple[int, int, int, int, bytes]] = []
+            seq = 0
+            for i, ci in enumerate(chunks):
+                try:
+                    dec = decs.get(ci.compression) or decs.setdefault(ci.compression,
+                                                                      _decompressor(ci.compression))
+                    got = list(_chunk_records(mm, ci, dec))
+                except _damage_errors() as exc:
+                    bad.append((ci.chunk_start_offset, _describe(exc)))
+                    continue
+                for lt, ch, pt, data in got:
+                    heapq.heappush(heap, (lt, seq, ch, pt, data))
+                    seq += 1
+                # later chunks start no earlier than the next one's start time: what is
+                # older than it is final (a merge in log-time order over the chunks)
+                upto = chunks[i + 1].message_start_time if i + 1 < len(chunks) else None
+                while heap and (upto is None or heap[0][0] < upto):
+                    lt, _s, ch, pt, data = heapq.heappop(heap)
+                    yield lt, ch, pt, data
+            while heap:
+                lt, _s, ch, pt, data = heapq.heappop(heap)
+                yield lt, ch, pt, data
+        finally:
+            if bad:
+                damage.append(f"{path}: {len(bad)} of {len(chunks)} chunks damaged and skipped "
+                              f"(first at byte {bad[0][0]}: {bad[0][1]}); using the other "
+                              f"{len(chunks) - len(bad)}")
+            try:
+                mm.close()
+            except BufferError:
+                pass
+    return summary.channels, summary.schemas, messages()
+
+
+def iter_raw(bagdir: str | Path, damage: Optional[List[str]] = None
+             ) -> Iterator[Tuple[str, str, int, bytes]]:
+    """Yield ``(topic, msg_type, log_time_ns, cdr_bytes)`` in log-time order.
+
+    A damaged bag yields what is intact (see :func:`iter_records`); what was
+    skipped is appended to ``damage``.
+    """
+    channels, schemas, msgs = iter_records(bagdir, damage)
+    for lt, cid, _pt, data in msgs:
+        ch = channels.get(cid)
+        if ch is None:
+            continue
+        sc = schemas.get(ch.schema_id)
+        yield ch.topic, sc.name if sc else "", lt, data
 
 
 def topics_of(bagdir: str | Path) -> Dict[str, str]:
-    """Topic name -> message type, from the MCAP summary."""
-    with open(find_mcap(bagdir), "rb") as fh:
-        summary = make_reader(fh).get_summary()
-    if summary is None:
-        raise ValueError(f"{bagdir}: MCAP has no summary (unfinished bag?)")
-    return {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+    """Topic name -> message type (from the summary, else from the readable records)."""
+    channels, schemas, _msgs = iter_records(bagdir, [])
+    return {c.topic: (schemas[c.schema_id].name if c.schema_id in schemas else "")
+            for c in channels.values()}
 
 
 def _decompressor(compression: str):
@@ -659,20 +831,25 @@ def _decode_records(buf, offs, codec) -> Tuple[np.ndarray, np.ndarray]:
     for o, ln in zip(offs.tolist(), lens.tolist()):
         t, names, pos = cdr.decode_joint_state(buf[o + _MSG_HDR:o + 9 + ln].tobytes())
         if names != codec.names:
-            raise ValueError(f"channel names {names} differ from layout {codec.names}")
+            raise LayoutMismatch(f"channel names {names} differ from layout {codec.names}")
         ts.append(t)
         vs.append(pos)
     return np.asarray(ts, dtype=float), np.asarray(vs, dtype=float).reshape(len(ts), codec.n)
 
 
-def _read_signals(path: Path, keys) -> Optional[Tuple[Dict[str, Signal], Dict[str, int]]]:
-    """Indexed, vectorised reading of contract vector topics; None if the MCAP has no chunk index."""
-    with open(path, "rb") as fh:
-        summary = make_reader(fh).get_summary()
-        if summary is None or not summary.chunk_indexes:
-            return None
-        import mmap
+def _read_signals(path: Path, keys, damage: Optional[List[str]] = None
+                  ) -> Optional[Tuple[Dict[str, Signal], Dict[str, int]]]:
+    """Indexed, vectorised reading of contract vector topics; None if the MCAP has no chunk index.
 
+    A chunk that does not decompress or decode is skipped and named in ``damage``.
+    """
+    damage = [] if damage is None else damage
+    summary, _problem = read_summary(path)
+    if summary is None or not summary.chunk_indexes:
+        return None
+    import mmap
+
+    with open(path, "rb") as fh:
         mm = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
     try:
         by_topic = {c.topic: cid for cid, c in summary.channels.items()}
@@ -684,15 +861,30 @@ def _read_signals(path: Path, keys) -> Optional[Tuple[Dict[str, Signal], Dict[st
                 want[cid] = key
         parts: Dict[int, List[Tuple[np.ndarray, np.ndarray, np.ndarray]]] = {c: [] for c in want}
         decs: Dict[str, object] = {}
-        for ci in sorted(summary.chunk_indexes, key=lambda c: (c.message_start_time, c.chunk_start_offset)):
+        bad: List[Tuple[int, str]] = []
+        chunks = sorted(summary.chunk_indexes, key=lambda c: (c.message_start_time, c.chunk_start_offset))
+        for ci in chunks:
             if ci.message_index_offsets and not any(c in ci.message_index_offsets for c in want):
                 continue
-            dec = decs.get(ci.compression) or decs.setdefault(ci.compression, _decompressor(ci.compression))
-            mi, buf = _chunk_messages(mm, ci, want, dec)
-            for ch, (lt, offs) in mi.items():
-                if offs.size:
-                    t, v = _decode_records(buf, offs, cdr.codec(TOPICS[want[ch]].channel_names))
-                    parts[ch].append((lt.astype(np.int64), t, v))
+            try:
+                dec = decs.get(ci.compression) or decs.setdefault(ci.compression,
+                                                                  _decompressor(ci.compression))
+                mi, buf = _chunk_messages(mm, ci, want, dec)
+                got = []
+                for ch, (lt, offs) in mi.items():
+                    if offs.size:
+                        t, v = _decode_records(buf, offs, cdr.codec(TOPICS[want[ch]].channel_names))
+                        got.append((ch, (lt.astype(np.int64), t, v)))
+            except _damage_errors() as exc:  # use the other chunks
+                if isinstance(exc, LayoutMismatch):
+                    raise
+                bad.append((ci.chunk_start_offset, _describe(exc)))
+                continue
+            for ch, part in got:
+                parts[ch].append(part)
+        if bad:
+            damage.append(f"{path}: {len(bad)} of {len(chunks)} chunks damaged and skipped (first at "
+                          f"byte {bad[0][0]}: {bad[0][1]}); using the other {len(chunks) - len(bad)}")
         signals = {}
         for ch, key in want.items():
             names = TOPICS[key].channel_names
@@ -741,26 +933,44 @@ def read_run(bagdir: str | Path, keys: Optional[Sequence[str]] = None) -> Run:
     bagdir = Path(bagdir)
     vector = [t.key for t in TOPICS.values() if t.channels]
     wanted = vector if keys is None else [k for k in keys if k in vector]
-    fast = _read_signals(find_mcap(bagdir), wanted)
+    damage: List[str] = []
+    fast = _read_signals(find_mcap(bagdir), wanted, damage)
     if fast is not None:
         signals, counts = fast
     else:
-        signals, counts = _read_signals_linear(bagdir, wanted)
-
-    def snap(name):
-        p = bagdir / name
-        return yaml.safe_load(p.read_text()) if p.is_file() else {}
-
-    return Run(bagdir.name, bagdir, signals, snap("scenario.yaml"), snap("params.yaml"),
-               snap("run.yaml"), counts)
+        signals, counts = _read_signals_linear(bagdir, wanted, damage)
+    snaps = {name: read_snapshot(bagdir / name, damage)
+             for name in ("scenario.yaml", "params.yaml", "run.yaml", "metadata.yaml")}
+    return Run(bagdir.name, bagdir, signals, snaps["scenario.yaml"], snaps["params.yaml"],
+               snaps["run.yaml"], counts, damage)
 
 
-def _read_signals_linear(bagdir: Path, keys) -> Tuple[Dict[str, Signal], Dict[str, int]]:
+def read_snapshot(path: Path, damage: Optional[List[str]] = None) -> dict:
+    """A YAML file beside the bag as a mapping; ``{}`` (and a line in ``damage``) if it is
+    missing-but-optional, unreadable or not a mapping."""
+    if not path.is_file():
+        return {}
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (yaml.YAMLError, UnicodeDecodeError, OSError) as exc:
+        problem = f"unreadable ({type(exc).__name__})"
+    else:
+        if isinstance(data, dict):
+            return data
+        problem = f"not a mapping ({type(data).__name__})"
+    if damage is not None:
+        damage.append(f"{path}: {problem}; ignored")
+    return {}
+
+
+def _read_signals_linear(bagdir: Path, keys, damage: Optional[List[str]] = None
+                         ) -> Tuple[Dict[str, Signal], Dict[str, int]]:
     """Message-by-message reading (MCAP without a summary, e.g. an unfinished bag)."""
+    damage = [] if damage is None else damage
     by_name = {TOPICS[k].name: k for k in keys}
     blobs: Dict[str, List[bytes]] = {}
     counts: Dict[str, int] = {}
-    for topic, _type, _t, data in iter_raw(bagdir):
+    for topic, _type, _t, data in iter_raw(bagdir, damage):
         counts[topic] = counts.get(topic, 0) + 1
         key = by_name.get(topic)
         if key is not None:
@@ -768,7 +978,11 @@ def _read_signals_linear(bagdir: Path, keys) -> Tuple[Dict[str, Signal], Dict[st
     signals = {}
     for key, msgs in blobs.items():
         names = TOPICS[key].channel_names
-        t, v = cdr.codec(names).decode_many(msgs)
+        try:
+            t, v = cdr.codec(names).decode_many(msgs)
+        except _damage_errors() as exc:
+            damage.append(f"{bagdir}: {TOPICS[key].name}: undecodable ({_describe(exc)}); skipped")
+            continue
         signals[key] = Signal(t, v, names)
     return signals, counts
 

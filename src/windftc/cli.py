@@ -229,23 +229,32 @@ def cmd_sim(args) -> int:
     return 130 if res.interrupted else 0
 
 
+def _num(x, spec: str, none: str = "n/a") -> str:
+    """``x`` formatted with ``spec``; ``none`` for a metric the run does not have (None)."""
+    return none if x is None else format(x, spec)
+
+
 def _report(bag: Path, out: Optional[Path]) -> dict:
     from .summary import report_bag
 
     res = report_bag(bag, out)
+    for line in res.get("damage", ()):
+        print(f"warning: {line}", file=sys.stderr)
     m = res["metrics"]
     print(f"report: {res['md']}")
     if "eta_aero" in m:  # chapter 5 (issue 8)
-        print(f"  eta_aero = {m['eta_aero']:.2f} %   eta_elec = {m['eta_elec']:.2f} %   "
+        print(f"  eta_aero = {_num(m['eta_aero'], '.2f')} %   eta_elec = {_num(m.get('eta_elec'), '.2f')} %   "
               f"max |e| after F2 = {m.get('e_max_after')} rad/s")
         return res
     if "qs_rms" in m:  # chapter 6 (issue 9)
-        print(f"  Q_s RMS = {m['qs_rms']:.4g} var   speed error RMS = {m['speed_err_rms']:.4g} rad/s   "
+        print(f"  Q_s RMS = {_num(m['qs_rms'], '.4g')} var   speed error RMS = "
+              f"{_num(m.get('speed_err_rms'), '.4g')} rad/s   "
               f"max detection delay = {m['detection_delay_ms_max']} ms   false alarms = "
               f"{m['false_alarm_episodes']}")
         return res
-    print(f"  ||P_g - P_g,opt||_2 = {m['pg_err_l2']:.4e} W   RMS omega_g error (region III) = "
-          f"{m['omega_g_rms_err']:.3f} rad/s   energy = {m['energy_MWh']:.3f} MWh")
+    print(f"  ||P_g - P_g,opt||_2 = {_num(m.get('pg_err_l2'), '.4e')} W   RMS omega_g error "
+          f"(region III) = {_num(m.get('omega_g_rms_err'), '.3f', 'n/a (never in region III)')} "
+          f"rad/s   energy = {_num(m.get('energy_MWh'), '.3f')} MWh")
     return res
 
 

@@ -1,16 +1,19 @@
-"""Recover a bag whose writer died (SIGKILL, power loss): no MCAP footer, no metadata.yaml.
+"""Recover a damaged bag: a killed writer (no MCAP footer, no metadata.yaml), a file cut
+short or overwritten in the middle.
 
+:func:`bag_problems` checks ``metadata.yaml``, the MCAP summary and every chunk.
 An MCAP file is a stream of records; a killed writer leaves every chunk it
-finished, the one it was filling is lost.  :func:`recover_bag` reads the
-stream with mcap's ``StreamReader`` up to the first damaged record, keeps the
-original as ``<run>.mcap.partial`` (nothing is deleted), and writes a complete
-MCAP with summary and index plus the rosbag2 ``metadata.yaml``, so that
-rosbags, ``ros2 bag`` and ``windftc report`` open the directory again.
+finished, the one it was filling is lost.  :func:`recover_bag` keeps every
+intact chunk when the summary is readable, else reads the stream up to the
+first damaged record (:func:`windftc.bag.iter_records`), keeps the original as
+``<run>.mcap.partial`` (nothing is deleted), and writes a complete MCAP with
+summary and index plus the rosbag2 ``metadata.yaml``, so that rosbags, ``ros2
+bag`` and ``windftc report`` open the directory again.
 """
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Dict, Tuple
+from typing import List, Tuple
 
 import yaml
 
@@ -25,34 +28,47 @@ def needs_recovery(bagdir: str | Path) -> bool:
     return d.is_dir() and not (d / "metadata.yaml").is_file() and any(d.glob("*.mcap"))
 
 
-def recover_bag(bagdir: str | Path) -> Tuple[int, float]:
-    """Rewrite the readable part of ``bagdir``'s MCAP; return (messages kept, last stamp s)."""
-    from mcap.exceptions import McapError
-    from mcap.records import Channel, Message, Schema
-    from mcap.stream_reader import StreamReader
+def bag_problems(bagdir: str | Path) -> List[str]:
+    """Everything damaged in a run directory (empty list: intact).
+
+    Checks ``metadata.yaml`` (present, a rosbag2 mapping), the MCAP summary, and
+    every chunk (its record, decompression, size, CRC and records), so a bag cut
+    short or overwritten in the middle is found even when ``metadata.yaml`` exists.
+    """
+    from .bag import BagError, iter_records, read_snapshot
 
     d = Path(bagdir)
-    files = sorted(d.glob("*.mcap"))
-    if not files:
-        raise FileNotFoundError(f"{d}: no .mcap file to recover")
-    src = files[0]
+    out: List[str] = []
+    meta_path = d / "metadata.yaml"
+    if not meta_path.is_file():
+        out.append("no metadata.yaml")
+    else:
+        meta = read_snapshot(meta_path, out)
+        if meta and not isinstance(meta.get("rosbag2_bagfile_information"), dict):
+            out.append(f"{meta_path}: no rosbag2_bagfile_information")
+    try:
+        _channels, _schemas, msgs = iter_records(d, out)
+        for _ in msgs:  # reading every chunk names the damaged ones in `out`
+            pass
+    except BagError as exc:
+        out.append(str(exc))
+    return out
+
+
+def recover_bag(bagdir: str | Path) -> Tuple[int, float]:
+    """Rewrite the readable part of ``bagdir``'s MCAP; return (messages kept, last stamp s).
+
+    With an intact summary every undamaged chunk is kept; without one (a killed or
+    truncated writer) every record up to the first damaged one.
+    """
+    from .bag import find_mcap, iter_records
+
+    d = Path(bagdir)
+    src = find_mcap(d)
+    channels, schemas, it = iter_records(d, [])
+    msgs = list(it)
     partial = src.with_name(src.name + ".partial")
     src.replace(partial)
-    schemas: Dict[int, Schema] = {}
-    channels: Dict[int, Channel] = {}
-    msgs = []
-    with open(partial, "rb") as fh:
-        try:
-            for rec in StreamReader(fh, skip_magic=False).records:
-                if isinstance(rec, Schema):
-                    schemas[rec.id] = rec
-                elif isinstance(rec, Channel):
-                    channels[rec.id] = rec
-                elif isinstance(rec, Message):
-                    msgs.append((rec.log_time, rec.channel_id, rec.publish_time, rec.data))
-        except (McapError, EOFError, ValueError, OSError, KeyError):
-            pass  # the damaged tail: everything before it is kept
-    msgs.sort(key=lambda m: m[0])
     w = BagWriter(d)
     for ch in channels.values():
         sc = schemas.get(ch.schema_id)
@@ -63,16 +79,24 @@ def recover_bag(bagdir: str | Path) -> Tuple[int, float]:
             qos = QosSpec(q["reliability"], q["durability"], q["history"], int(q["depth"]))
         w.add_topic(ch.topic, sc.name if sc else "", qos, ch.metadata.get("topic_type_hash", ""))
     for log_time, cid, pub, data in msgs:
-        w.write(channels[cid].topic, log_time, data, pub)
+        if cid in channels:
+            w.write(channels[cid].topic, log_time, data, pub)
     w.close()
     return len(msgs), (msgs[-1][0] * 1e-9 if msgs else 0.0)
 
 
 def main(args) -> int:
+    from .bag import BagError
+
     d = Path(args.bag)
-    if not needs_recovery(d) and not args.force:
-        print(f"{d}: complete (metadata.yaml present); nothing to do")
+    if not d.is_dir():
+        raise BagError(d, "no such run directory")
+    problems = bag_problems(d)
+    if not problems and not args.force:
+        print(f"{d}: intact (metadata.yaml, MCAP summary and every chunk checked); nothing to do")
         return 0
+    for p in problems:
+        print(f"{d}: {p}")
     n, t = recover_bag(d)
     print(f"{d}: recovered {n} messages up to t={t:.2f} s (original kept as .mcap.partial)")
     return 0

@@ -9,6 +9,7 @@ typical use: replay only the sensors and run a new observer on them::
 """
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 from typing import Optional, Sequence
@@ -52,11 +53,12 @@ def replay(bag: Path, rate: float = 1.0, topics: Optional[Sequence[str]] = None,
     # in between, so give the other side a moment (more than enough on a loaded machine)
     time.sleep(1.0)
     sent = 0
+    damage: list = []
     try:
         while True:
             wall0 = t_first = None
             last_clock = None
-            for topic, _type, t_ns, data in iter_raw(bag):
+            for topic, _type, t_ns, data in iter_raw(bag, damage):
                 if t_ns < start * 1e9:
                     continue
                 if t_first is None:
@@ -78,6 +80,8 @@ def replay(bag: Path, rate: float = 1.0, topics: Optional[Sequence[str]] = None,
     except KeyboardInterrupt:
         pass
     finally:
+        for line in dict.fromkeys(damage):  # (a looped replay meets the same damage again)
+            print(f"warning: {line}", file=sys.stderr)
         print(f"replayed {sent} messages from {bag}")
         node.destroy_node()
         rclpy.try_shutdown()

@@ -260,7 +260,7 @@ def report_bag(bagdir, outdir=None, plots: bool = True, **metric_kw) -> Dict[str
 
     run.meta = {**(run.meta or {}), "parameter_changes": parameter_changes(bagdir)}
     out = outdir if outdir is not None else Path("reports") / run.run_id
-    return report(run, out, plots=plots, **metric_kw)
+    return {**report(run, out, plots=plots, **metric_kw), "damage": list(run.damage)}
 
 
 def compare_runs(runs: Sequence, labels: Optional[Sequence[str]] = None, outdir=".",
