@@ -825,7 +825,10 @@ def _decode_records(buf, offs, codec) -> Tuple[np.ndarray, np.ndarray]:
     lens = _gather(buf, offs, 1, 8).copy().view("<u8")[:, 0]
     if offs.size and np.all(lens == 22 + codec.size):
         first = int(offs[0])
-        codec.decode(buf[first + _MSG_HDR:first + 9 + int(lens[0])].tobytes())
+        try:
+            codec.decode(buf[first + _MSG_HDR:first + 9 + int(lens[0])].tobytes())
+        except ValueError as exc:  # names of another layout (checked on the first message)
+            raise LayoutMismatch(str(exc)) from None
         return codec.decode_rows(_gather(buf, offs, _MSG_HDR, codec.size))
     ts, vs = [], []
     for o, ln in zip(offs.tolist(), lens.tolist()):
