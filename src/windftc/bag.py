@@ -613,8 +613,9 @@ def read_summary(path: Path):
     return summary, ""
 
 
-def _stream_records(path: Path, damage: List[str]):
-    """``(schemas, channels, messages)`` read record by record up to the first damaged one."""
+def _stream_records(path: Path):
+    """``(schemas, channels, messages, damage)`` read record by record up to the first damaged
+    one (``damage``: where and what, empty if none)."""
     from mcap.records import Message
     from mcap.stream_reader import StreamReader
 
@@ -629,10 +630,11 @@ def _stream_records(path: Path, damage: List[str]):
                 elif isinstance(rec, Message):
                     msgs.append((rec.log_time, rec.channel_id, rec.publish_time, rec.data))
         except _damage_errors() as exc:
-            damage.append(f"{path}: damaged after {len(msgs)} messages, at byte {fh.tell()} "
-                          f"({_describe(exc)}); using the messages before it")
+            where = f"damaged after {len(msgs)} messages, at byte {fh.tell()} ({_describe(exc)})"
+        else:
+            where = ""
     msgs.sort(key=lambda m: m[0])
-    return schemas, channels, msgs
+    return schemas, channels, msgs, where
 
 
 def _chunk_records(mm, ci, decompress) -> Iterator[Tuple[int, int, int, bytes]]:
@@ -674,11 +676,12 @@ def iter_records(bagdir: str | Path, damage: Optional[List[str]] = None):
     path = find_mcap(bagdir)
     summary, problem = read_summary(path)
     if summary is None or not summary.chunk_indexes:
-        if problem:
-            damage.append(f"{path}: {problem}; reading it record by record")
-        schemas, channels, msgs = _stream_records(path, damage)
-        if not channels and not msgs:
-            raise BagError(path, f"nothing readable ({damage[-1].split(': ', 1)[-1] if damage else 'no records'})")
+        schemas, channels, msgs, where = _stream_records(path)
+        if not msgs:
+            raise BagError(path, f"no readable message ({'; '.join(x for x in (problem, where) if x)})")
+        if problem or where:
+            damage.append(f"{path}: {'; '.join(x for x in (problem, where) if x)}; using the "
+                          f"{len(msgs)} messages before the damage")
         return channels, schemas, iter(msgs)
 
     def messages():

@@ -35,7 +35,7 @@ def bag_problems(bagdir: str | Path) -> List[str]:
     every chunk (its record, decompression, size, CRC and records), so a bag cut
     short or overwritten in the middle is found even when ``metadata.yaml`` exists.
     """
-    from .bag import BagError, iter_records, read_snapshot
+    from .bag import BagError, iter_records, read_run, read_snapshot
 
     d = Path(bagdir)
     out: List[str] = []
@@ -50,6 +50,8 @@ def bag_problems(bagdir: str | Path) -> List[str]:
         _channels, _schemas, msgs = iter_records(d, out)
         for _ in msgs:  # reading every chunk names the damaged ones in `out`
             pass
+        if not out:  # the message indexes too (report reads through them)
+            out += read_run(d).damage
     except BagError as exc:
         out.append(str(exc))
     return out

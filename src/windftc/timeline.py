@@ -13,23 +13,26 @@ from typing import Dict, List
 
 def parameter_changes(bagdir: str | Path) -> List[Dict[str, object]]:
     """``[{t, node, change}, ...]`` in bag order, one entry per accepted change."""
-    from mcap.reader import make_reader
     from rosbags.typesys import Stores, get_typestore
 
-    from .bag import find_mcap
+    from .bag import iter_raw
 
     ts = get_typestore(Stores.ROS2_KILTED)
     seen: Dict[str, int] = {}
     out: List[Dict[str, object]] = []
-    with open(find_mcap(bagdir), "rb") as fh:
-        for schema, channel, msg in make_reader(fh).iter_messages(topics=["/diagnostics"]):
-            if b"last parameter change" not in msg.data:
-                continue
-            for st in ts.deserialize_cdr(msg.data, schema.name).status:
-                kv = {v.key: v.value for v in st.values}
-                n = int(kv.get("parameter changes", "0") or 0)
-                if n > seen.get(st.name, 0):
-                    seen[st.name] = n
-                    out.append({"t": msg.log_time * 1e-9, "node": st.name,
-                                "change": kv.get("last parameter change", "")})
+    # iter_raw reads around damage (read_run has already reported it)
+    for topic, msg_type, log_time, data in iter_raw(bagdir, []):
+        if topic != "/diagnostics" or b"last parameter change" not in data:
+            continue
+        try:
+            status = ts.deserialize_cdr(data, msg_type).status
+        except Exception:  # a corrupt message inside an intact chunk: not a change
+            continue
+        for st in status:
+            kv = {v.key: v.value for v in st.values}
+            n = int(kv.get("parameter changes", "0") or 0)
+            if n > seen.get(st.name, 0):
+                seen[st.name] = n
+                out.append({"t": log_time * 1e-9, "node": st.name,
+                            "change": kv.get("last parameter change", "")})
     return out
