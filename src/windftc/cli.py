@@ -45,9 +45,66 @@ class Progress:
         sys.stderr.flush()
 
 
+#: Longest run accepted from the command line, in steps: the plant pre-computes its
+#: tables per step (about 100 bytes a step: 1e7 steps ~ 1 GB; --duration 1e9 asked 9.46 TiB).
+MAX_STEPS = 10_000_000
+_CLI = "command line"
+
+
+def _check_numbers(args) -> None:
+    """Refuse bad numbers on the command line before anything starts (one line, status 2)."""
+    import math
+
+    duration = getattr(args, "duration", None)
+    if duration is not None and not (math.isfinite(duration) and duration > 0):
+        raise ConfigError(_CLI, "--duration", f"must be a finite number of seconds > 0, got {duration!r}")
+    timeout = getattr(args, "timeout", None)
+    if timeout is not None and not (math.isfinite(timeout) and timeout > 0):
+        raise ConfigError(_CLI, "--timeout", f"must be a finite number of seconds > 0, got {timeout!r}")
+    seed = getattr(args, "seed", None)
+    if seed is not None and not 0 <= seed < 2**32:
+        raise ConfigError(_CLI, "--seed", f"must be an integer in [0, 2**32), got {seed}")
+    for item in getattr(args, "set", None) or []:
+        key, _, val = item.partition("=")
+        try:
+            x = float(val)
+        except ValueError:
+            continue  # not a number: apply_text_overrides judges it
+        if not math.isfinite(x):
+            raise ConfigError(_CLI, f"--set {key.strip()}", f"must be a finite number, got {val!r}")
+
+
+def _check_scenario(sc, label: str) -> None:
+    """The overridden scenario as the nodes will load it: round trip through its schema, the
+    wind mapping (chapter 4) and the step limit, naming the key (before any node starts)."""
+    import tempfile
+
+    from windftc_faults.scenario import load_scenario
+
+    if sc.n_steps > MAX_STEPS:
+        raise ConfigError(label, "duration", f"{sc.duration:g} s at dt = {sc.dt:g} s is {sc.n_steps} "
+                          f"steps; at most {MAX_STEPS} ({MAX_STEPS * sc.dt:g} s)")
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            back = load_scenario(sc.dump(Path(tmp) / "scenario.yaml"))
+        except ConfigError as exc:
+            raise ConfigError(label, exc.key, exc.problem) from None
+        except ValueError as exc:
+            raise ConfigError(label, "scenario", str(exc)) from None
+    if back.diagram == "ch4":
+        from windftc_plant.wind import WindField
+
+        try:
+            WindField.from_spec(back.wind, file=label,
+                                base_dir=Path(sc.source).parent if sc.source else None)
+        except ConfigError as exc:
+            raise ConfigError(label, f"wind.{exc.key}", exc.problem) from None
+
+
 def _scenario(args):
     from windftc_faults.scenario import apply_text_overrides, load_scenario
 
+    _check_numbers(args)
     sc = load_scenario(args.scenario)
     over = dict(name=None)
     if args.duration is not None:
@@ -67,12 +124,18 @@ def _scenario(args):
         if args.no_observer:
             ctl["observer"] = {**dict(ctl.get("observer") or {}), "enabled": False}
         over["controllers"] = ctl
-    sc = sc.with_overrides(**{k: v for k, v in over.items() if v is not None})
+    try:
+        sc = sc.with_overrides(**{k: v for k, v in over.items() if v is not None})
+    except ValueError as exc:  # e.g. a duration that is not a whole number of steps
+        raise ConfigError(_CLI, "--duration" if args.duration is not None else "override",
+                          str(exc)) from None
     if args.set:
         try:
             sc = apply_text_overrides(sc, args.set)
         except ValueError as exc:
             raise ConfigError("--set", "override", str(exc)) from None
+    overridden = args.duration is not None or args.seed is not None or args.set or len(over) > 1
+    _check_scenario(sc, f"{args.scenario}{' (with the command-line overrides)' if overridden else ''}")
     return sc
 
 
