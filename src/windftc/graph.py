@@ -81,6 +81,21 @@ def write_snapshots(bagdir: Path, sc: Scenario, params: dict, info: dict) -> Pat
 
 #: How often the launcher checks that every node is still alive (s).
 WATCH_PERIOD = 0.2
+#: Default limit (s) for the graph to start (the plant's first sample): nodes up, kernels
+#: compiled, the recorder 'ready'.  Measured start-ups take 5-60 s on a loaded 2-core machine.
+STARTUP_TIMEOUT = 240.0
+
+
+def _last_log_line(log: Path, marker: str = "") -> str:
+    """The message of the last line of ``log`` containing ``marker`` ('' if none)."""
+    try:
+        lines = [ln for ln in log.read_text(errors="replace").splitlines() if marker in ln]
+    except OSError:
+        return ""
+    if not lines:
+        return ""
+    line = lines[-1]
+    return line.split("]: ", 1)[-1].strip()
 
 
 class GraphFailure(RuntimeError):
@@ -129,7 +144,8 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
               python: str = sys.executable, node_args: Optional[Dict[str, List[str]]] = None,
               timeout: Optional[float] = None,
               foxglove: Optional[Tuple[str, int]] = None, clock: str = "sim",
-              plant_params: Optional[dict] = None) -> GraphRun:
+              plant_params: Optional[dict] = None,
+              startup_timeout: Optional[float] = STARTUP_TIMEOUT) -> GraphRun:
     """Run ``sc`` through the node graph, recording into ``bagdir``.
 
     Parameters
@@ -145,6 +161,8 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
         the applied commands, supervisor state and latency are recorded on
         ``/windftc/plant/applied``).
     plant_params : extra ROS parameters of the plant (e.g. ``{"realtime_factor": 2.0}``).
+    startup_timeout : wall-clock limit (s) for the plant's first sample; the run fails with
+        what the plant still waits for (e.g. the recorder's 'ready').  None: no limit.
     """
     if clock not in ("sim", "wall"):
         raise ValueError(f"clock must be 'sim' or 'wall', not {clock!r}")
@@ -214,6 +232,7 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
 
         threading.Thread(target=pump, daemon=True, name="plant-stdout").start()
         steps = 0
+        started = False
         eof = False
         while not eof:
             try:
@@ -224,11 +243,17 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
                 eof = True
             elif line.startswith("progress "):
                 k, n = map(int, line.split()[1:3])
-                steps = k
+                steps, started = k, True
                 if progress:
                     progress(k, n)
             if timeout is not None and time.monotonic() - t0 > timeout:
                 raise KeyboardInterrupt
+            if not started and startup_timeout is not None and time.monotonic() - t0 > startup_timeout:
+                waits = _last_log_line(logs / f"{plant_name}.log", "waiting for ")
+                failure = (f"the graph did not start within {startup_timeout:g} s"
+                           + (f"; the plant is {waits}" if waits else "")
+                           + f"; see {logs}")
+                break
             # A node that exits before the plant is done stalls lockstep for ever: stop the run.
             for name, p in procs.items():
                 if name in ("foxglove",) or (p.poll() == 0 and steps >= sc.n_steps):
@@ -242,8 +267,9 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
         if failure is None:
             plant.wait()
             if plant.returncode != 0:
-                failure = (f"the plant exited with {_describe_exit(plant.returncode)}; "
-                           f"see {logs / 'plant.log'}")
+                why = _last_log_line(logs / f"{plant_name}.log", "[ERROR]")
+                failure = (f"the plant exited with {_describe_exit(plant.returncode)}"
+                           + (f": {why}" if why else "") + f"; see {logs / (plant_name + '.log')}")
         if failure is None:
             try:
                 recorder.wait(60.0)

@@ -58,6 +58,8 @@ from .supervisor import Supervisor, age_in_periods
 
 #: Longest wait between two re-sends of one lockstep sample (s).
 MAX_RETRANSMIT_WAIT = 2.0
+#: Exit status of a plant that found another graph's /clock in its ROS domain.
+EXIT_SECOND_GRAPH = 3
 
 
 class PlantNode(WindftcNode):
@@ -150,6 +152,7 @@ class PlantNode(WindftcNode):
         self._created = time.monotonic()
         self.status.publish(string_msg("waiting"))
         self._start_timer = self.create_timer(0.05, self._try_start)
+        self.create_timer(0.5, self._check_other_graphs)
         if self.lockstep:
             self._watchdog = self.create_timer(self.retransmit_timeout, self._watch)
         self.get_logger().info(
@@ -198,6 +201,29 @@ class PlantNode(WindftcNode):
         self._recorded_k = int(round(cdr.decode_clock(data) / self.scenario.dt))
         if self.started and not self.done:
             self._advance()
+
+    def _check_other_graphs(self) -> None:
+        """Stop at once if a second /clock publisher (another graph's plant, a replay) is in
+        this ROS domain: two graphs would mix their samples silently."""
+        if self.done or self.exit_code:
+            return
+        try:
+            infos = self.get_publishers_info_by_topic(self.clock.pub.topic_name)
+        except Exception:  # the context is going down
+            return
+        if len(infos) <= 1:
+            return
+        import os
+
+        from windftc_interfaces.fastspin import request_stop
+
+        others = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
+        self.get_logger().error(
+            f"a second graph in ROS domain {os.environ.get('ROS_DOMAIN_ID', '0')}: "
+            f"{len(infos)} publishers on {self.clock.pub.topic_name} (nodes {', '.join(others)}); "
+            "run each graph in its own ROS_DOMAIN_ID")
+        self.exit_code = EXIT_SECOND_GRAPH
+        request_stop()
 
     def waiting_for(self):
         """What the start check still waits for (empty: ready)."""
