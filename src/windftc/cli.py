@@ -454,6 +454,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .recover import add_parser as _recover_parser
 
     _recover_parser(sub)
+    from .drill import add_parser as _drill_parser
+
+    _drill_parser(sub)
 
     sub.add_parser("record", help="the recorder node (see 'windftc record --help')", add_help=False)
     sub.add_parser("rerun", help="re-run a pitch law open-loop on a bag's estimates "
