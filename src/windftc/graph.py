@@ -81,6 +81,32 @@ def write_snapshots(bagdir: Path, sc: Scenario, params: dict, info: dict) -> Pat
 
 #: How often the launcher checks that every node is still alive (s).
 WATCH_PERIOD = 0.2
+#: After an interruption: the longest the launcher lets samples in flight (a lagging
+#: diagnoser's backlog, a first step still compiling) reach the bag once the plant has
+#: stopped (s).  A second Ctrl-C/SIGTERM skips the wait.
+DRAIN_TIMEOUT = 60.0
+
+
+def _drain(bagdir: Path, alive: Callable[[], bool], timeout: float = DRAIN_TIMEOUT) -> float:
+    """Wait until every stamped topic the recorder follows has reached the same last sample
+    (its progress file, :data:`windftc.record.PROGRESS_FILE`), while ``alive()`` (every
+    node still runs), at most ``timeout`` s; returns the wait (s)."""
+    from .record import PROGRESS_FILE
+
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout and alive():
+        try:
+            oldest, newest = map(int, (bagdir / PROGRESS_FILE).read_text().split())
+        except OSError:  # not recording yet, or the bag is closed
+            break
+        except ValueError:  # (written atomically; never expected)
+            oldest, newest = 0, 1
+        if oldest == newest:
+            break
+        time.sleep(0.05)
+    return time.monotonic() - t0
+
+
 #: Default limit (s) for the graph to start (the plant's first sample): nodes up, kernels
 #: compiled, the recorder 'ready'.  Measured start-ups take 5-60 s on a loaded 2-core machine.
 STARTUP_TIMEOUT = 240.0
@@ -279,6 +305,17 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
     except KeyboardInterrupt:
         interrupted = True
     finally:
+        if interrupted and plant_name in procs:
+            # The plant first: no new samples.  The other nodes then finish what they have
+            # queued (a diagnoser lagging the loop by seconds) before they are stopped.
+            try:
+                _stop({plant_name: procs[plant_name]})
+                print(f"interrupted: letting the queued samples reach the bag (at most "
+                      f"{DRAIN_TIMEOUT:g} s; Ctrl-C again to skip)", file=sys.stderr, flush=True)
+                _drain(bagdir, lambda: all(p.poll() is None for n, p in procs.items()
+                                           if n not in (plant_name, "foxglove")))
+            except KeyboardInterrupt:  # a second Ctrl-C or SIGTERM: stop now
+                pass
         signal.signal(signal.SIGTERM, old_term)
         others = {n: p for n, p in procs.items() if n != "recorder"}
         _stop(others)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import signal
 import struct
 import sys
@@ -43,6 +44,9 @@ from windftc_interfaces.rosio import StampGuard, qos_profile
 from .bag import BagWriter
 
 _STAMPED = {"sensor_msgs/msg/JointState", "rosgraph_msgs/msg/Clock"}
+#: File in the run directory with the oldest and newest last stamp (ns) of the stamped
+#: topics the recorder waited for, while it records (removed when the bag is closed).
+PROGRESS_FILE = ".recorder_progress"
 #: After 'done', how long to wait for topics that are still behind the others (s).
 STRAGGLER_WAIT = 20.0
 
@@ -94,6 +98,8 @@ class Recorder(Node):
         self.progress_pub = self.create_publisher(Clock, TOPICS["recorder_progress"].name,
                                                   qos_profile(TOPICS["recorder_progress"].qos))
         self._ready = False
+        self.progress_file = Path(bagdir) / PROGRESS_FILE
+        self._progress_written = None
         self.create_timer(0.05, self._tick)
 
     def _make_cb(self, name: str, guard: Optional[StampGuard], is_clock: bool):
@@ -145,6 +151,13 @@ class Recorder(Node):
         if self._progress_topics and all(n in self.last_ns for n in self._progress_topics):
             oldest = min(self.last_ns[n] for n in self._progress_topics)
             self.progress_pub.publish(cdr.encode_clock(oldest * 1e-9))
+            newest = max(self.last_ns[n] for n in self._progress_topics)
+            if (oldest, newest) != self._progress_written:
+                # for the launcher (no ROS there): how far the slowest topic is behind
+                self._progress_written = (oldest, newest)
+                tmp = self.progress_file.with_suffix(".tmp")
+                tmp.write_text(f"{oldest} {newest}\n")
+                os.replace(tmp, self.progress_file)  # atomic: a reader never sees it half written
         if self._done_at is not None and time.monotonic() - self._last_msg > self.idle_close:
             # Quiet after 'done'.  A sample the transport dropped under load is repaired by
             # the reliable protocol only at the writer's next heartbeat (seconds): while the
@@ -158,6 +171,7 @@ class Recorder(Node):
 
     def close(self) -> Path:
         path = self.writer.close()
+        self.progress_file.unlink(missing_ok=True)
         bad = sum(self.bad_stamps.values())
         print(f"bag {path} ({self.writer.message_count} messages, "
               f"{self.duplicates} repeated samples dropped"
