@@ -125,9 +125,6 @@ class BlockNode(WindftcNode):
             self._try_step()
         return cb
 
-    def vector_inputs(self):
-        return list(self.inputs.values())
-
     def input_resynced(self, vin, ns: int) -> None:
         # A new timeline on one input (StampGuard): forget the last stamp and the
         # partial sets of the old one, or every later sample would be 'stale'.

@@ -249,6 +249,7 @@ class VectorInput:
         self.last_msg_wall: Optional[float] = None
         self._resubscribed_at: Optional[float] = None
         self.stalls = 0
+        node.all_vector_inputs.append(self)
 
     def _subscribe(self) -> None:
         qos = qos_profile(self.topic.qos) if self.reliable else best_effort_qos(self.topic.qos)
@@ -424,6 +425,8 @@ class WindftcNode(Node):
     def __init__(self, name: str, **kwargs):
         super().__init__(name, **kwargs)
         self.rejects = RejectCounter()
+        #: every VectorInput of this node (they add themselves)
+        self.all_vector_inputs: List["VectorInput"] = []
         self._diag_pub = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"].name,
                                                qos_profile(TOPICS["diagnostics"].qos))
         self.declare_parameter("diagnostics_period", 1.0)
@@ -483,7 +486,7 @@ class WindftcNode(Node):
         kv.update({f"last reason {t}": r for t, r in self.rejects.reasons.items()})
         kv.update({f"input stalls {t}": str(n) for t, n in self.rejects.stalls.items()})
         kv.update({f"stamp re-syncs {i.name}": str(i.guard.resyncs)
-                   for i in getattr(self, "vector_inputs", lambda: [])() if i.guard.resyncs})
+                   for i in self.all_vector_inputs if i.guard.resyncs})
         kv.update({f"accepted {t}": str(n) for t, n in self.rejects.accepted.items()})
         if self.param_changes:
             kv["parameter changes"] = str(len(self.param_changes))
