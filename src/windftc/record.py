@@ -39,7 +39,7 @@ RECORDED = CH4.recorded_topics()
 #: Wall-clock seconds after which the recorder closes (and flushes) its MCAP chunk.
 RECORDER_CHUNK_AGE = 0.5
 from windftc_interfaces.fastspin import spin
-from windftc_interfaces.rosio import StampGuard, qos_profile
+from windftc_interfaces.rosio import StampGuard, qos_profile, source_time
 
 from .bag import BagWriter
 
@@ -84,9 +84,11 @@ class Recorder(Node):
             guard = StampGuard(1.0 / t.rate_hz if t.rate_hz > 0 else 0.0) if stamped else None
             if guard is not None and dt:
                 guard.widen(dt)
+            holder: list = []
             self.subs[t.key] = self.create_subscription(
-                msg_class(t.msg_type), t.name, self._make_cb(t.name, guard, t.key == "clock"),
+                msg_class(t.msg_type), t.name, self._make_cb(t.name, guard, t.key == "clock", holder),
                 qos_profile(t.qos), raw=True)
+            holder.append(self.subs[t.key])
         self.create_subscription(String, TOPICS["run_status"].name, self._on_status,
                                  qos_profile(TOPICS["run_status"].qos))
         self.ready_pub = self.create_publisher(String, TOPICS["recorder_ready"].name,
@@ -102,7 +104,7 @@ class Recorder(Node):
         self._progress_written = None
         self.create_timer(0.05, self._tick)
 
-    def _make_cb(self, name: str, guard: Optional[StampGuard], is_clock: bool):
+    def _make_cb(self, name: str, guard: Optional[StampGuard], is_clock: bool, holder=()):
         write = self.writer.write
         last = self.last_ns
         bad = self.bad_stamps
@@ -118,7 +120,8 @@ class Recorder(Node):
                 if ns is not None and last.get(name) == ns:
                     self.duplicates += 1
                     return
-                if ns is None or guard.offer(ns, now)[0]:
+                if ns is None or guard.offer(ns, source_time(holder[0] if holder else None,
+                                                             now))[0]:
                     bad[name] = bad.get(name, 0) + 1
                     self.get_logger().warning(
                         f"{name}: message stamped {'?' if ns is None else f'{ns * 1e-9:.6f} s'} "

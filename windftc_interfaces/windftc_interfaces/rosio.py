@@ -140,6 +140,19 @@ class StampGuard:
         return problem, resynced
 
 
+def source_time(sub, fallback: float) -> float:
+    """When the sample was *published* (s, the middleware's source timestamp, system clock),
+    for the StampGuard's wall-clock bound; ``fallback`` (the arrival time, monotonic) if the
+    spin loop gave none.
+
+    The publish time does not bunch up when the reader drains a queue after being starved
+    of CPU, so a stream's gap is judged against the publisher's own time, not the reader's.
+    (One clock per input: fastspin gives the source timestamp with every sample.)
+    """
+    info = getattr(sub, "windftc_info", None)
+    return info["source_timestamp"] * 1e-9 if info else fallback
+
+
 class HopTimer:
     """Per-sample timing of a node: publish->take latency, compute and publish cost.
 
@@ -278,6 +291,7 @@ class VectorInput:
         except Exception:  # the context is going down
             return
         if taken is not None:
+            self.sub.windftc_info = taken[1]  # (as the spin loop does: its source time)
             self._on_msg(taken[0])
             return
         self.node.get_logger().debug(f"{self.name}: silent for {time.monotonic() - last:.1f} s "
@@ -325,14 +339,15 @@ class VectorInput:
         return (t, None, problem) if problem else (t, values, "")
 
     def _on_msg(self, data: bytes) -> None:
-        wall = time.monotonic()
-        self.last_msg_wall = wall
+        now = time.monotonic()
+        self.last_msg_wall = now
+        wall = source_time(self.sub, now)
         if self._resubscribed_at is not None:  # a stall that the re-subscription repaired
             self.stalls += 1
-            self.node.rejects.stall(self.name, f"no sample for {wall - self._resubscribed_at:.1f} s "
+            self.node.rejects.stall(self.name, f"no sample for {now - self._resubscribed_at:.1f} s "
                                     "with a matched publisher; re-subscribing restored the stream")
             self.node.get_logger().warning(f"{self.name}: input stream stalled for "
-                                           f"{wall - self._resubscribed_at:.1f} s; re-subscribed")
+                                           f"{now - self._resubscribed_at:.1f} s; re-subscribed")
             self._resubscribed_at = None
         try:
             t, values, problem = self._decode(data) if len(data) else (
@@ -366,7 +381,7 @@ class VectorInput:
             return
         self.node.rejects.accept(self.name)
         self.last, self.last_t = values, t
-        self.last_wall = wall
+        self.last_wall = now
         self._cb(t, values, True)
 
 
