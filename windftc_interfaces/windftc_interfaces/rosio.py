@@ -60,7 +60,8 @@ class StampGuard:
 
     A stream advances by about one period per sample: ``ref + period`` in
     lockstep, and in wall-clock mode no faster than :data:`STAMP_RATE_MAX`
-    stamp seconds per wall second since the last accepted sample.  So a stamp
+    stamp seconds per wall second since the last accepted sample was published
+    (``wall`` is the publication time, :func:`source_time`).  So a stamp
     is *in sequence* if it repeats the last accepted one (a lockstep re-send)
     or lies in ``(ref, ref + allowed]`` with ``allowed = 2 period +
     STAMP_RATE_MAX * wall elapsed``, capped at ``max_jump``.  Anything else (a
