@@ -18,7 +18,11 @@ def test_interrupted_run_keeps_every_nodes_last_sample(tmp_path):
     from windftc_faults.scenario import load_scenario
 
     sc = load_scenario(GRAPH_60S)
-    run = run_graph(sc, tmp_path / "cut", _params(sc), timeout=40.0)
+
+    def ctrl_c_at_20_s(k, n):  # the event: the plant reports step 2000 (as Ctrl-C would)
+        if k >= 2000:
+            raise KeyboardInterrupt
+    run = run_graph(sc, tmp_path / "cut", _params(sc), progress=ctrl_c_at_20_s)
     assert run.interrupted
     r = read_run(run.bag)
     assert 0 < len(r.signals["cmd_pitch"]) < sc.n_steps
