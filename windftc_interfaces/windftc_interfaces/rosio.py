@@ -453,6 +453,9 @@ class WindftcNode(Node):
         #: wall time (monotonic) of the last output and of the last accepted input
         self.last_output_wall: Optional[float] = None
         self.param_changes: List[str] = []
+        # The first log call of a node costs 17-75 ms (measured, loaded machine); made here,
+        # not at the first rejected message, where it made a wall-clock loop miss periods.
+        self.get_logger().info(f"node {name} up")
 
     def diagnostic_values(self) -> Dict[str, str]:
         """Extra key/values a node reports (override)."""
