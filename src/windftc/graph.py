@@ -81,6 +81,47 @@ def write_snapshots(bagdir: Path, sc: Scenario, params: dict, info: dict) -> Pat
 
 #: How often the launcher checks that every node is still alive (s).
 WATCH_PERIOD = 0.2
+#: After an interruption: the longest the launcher lets samples in flight (a lagging
+#: diagnoser's backlog, a first step still compiling) reach the bag once the plant has
+#: stopped (s).  A second Ctrl-C/SIGTERM skips the wait.
+DRAIN_TIMEOUT = 60.0
+
+
+def _drain(bagdir: Path, alive: Callable[[], bool], timeout: float = DRAIN_TIMEOUT) -> float:
+    """Wait until every stamped topic the recorder follows has reached the same last sample
+    (its progress file, :data:`windftc.record.PROGRESS_FILE`), while ``alive()`` (every
+    node still runs), at most ``timeout`` s; returns the wait (s)."""
+    from .record import PROGRESS_FILE
+
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout and alive():
+        try:
+            oldest, newest = map(int, (bagdir / PROGRESS_FILE).read_text().split())
+        except OSError:  # not recording yet, or the bag is closed
+            break
+        except ValueError:  # (written atomically; never expected)
+            oldest, newest = 0, 1
+        if oldest == newest:
+            break
+        time.sleep(0.05)
+    return time.monotonic() - t0
+
+
+#: Default limit (s) for the graph to start (the plant's first sample): nodes up, kernels
+#: compiled, the recorder 'ready'.  Measured start-ups take 5-60 s on a loaded 2-core machine.
+STARTUP_TIMEOUT = 240.0
+
+
+def _last_log_line(log: Path, marker: str = "") -> str:
+    """The message of the last line of ``log`` containing ``marker`` ('' if none)."""
+    try:
+        lines = [ln for ln in log.read_text(errors="replace").splitlines() if marker in ln]
+    except OSError:
+        return ""
+    if not lines:
+        return ""
+    line = lines[-1]
+    return line.split("]: ", 1)[-1].strip()
 
 
 class GraphFailure(RuntimeError):
@@ -129,7 +170,8 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
               python: str = sys.executable, node_args: Optional[Dict[str, List[str]]] = None,
               timeout: Optional[float] = None,
               foxglove: Optional[Tuple[str, int]] = None, clock: str = "sim",
-              plant_params: Optional[dict] = None) -> GraphRun:
+              plant_params: Optional[dict] = None,
+              startup_timeout: Optional[float] = STARTUP_TIMEOUT) -> GraphRun:
     """Run ``sc`` through the node graph, recording into ``bagdir``.
 
     Parameters
@@ -145,6 +187,8 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
         the applied commands, supervisor state and latency are recorded on
         ``/windftc/plant/applied``).
     plant_params : extra ROS parameters of the plant (e.g. ``{"realtime_factor": 2.0}``).
+    startup_timeout : wall-clock limit (s) for the plant's first sample; the run fails with
+        what the plant still waits for (e.g. the recorder's 'ready').  None: no limit.
     """
     if clock not in ("sim", "wall"):
         raise ValueError(f"clock must be 'sim' or 'wall', not {clock!r}")
@@ -195,7 +239,7 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
     try:
         recorder = spawn("recorder", [python, "-m", "windftc.record", str(bagdir),
                                       "--wait-for", "clock", *dia.vector_topics,
-                                      "--topics", *dia.recorded_topics(),
+                                      "--dt", repr(sc.dt), "--topics", *dia.recorded_topics(),
                                       *(("applied", "supervisor_command") if wall else ())])
         if foxglove is not None:
             spawn("foxglove", [python, "-m", "windftc.foxglove_bridge", "--scenario", str(scen),
@@ -214,6 +258,7 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
 
         threading.Thread(target=pump, daemon=True, name="plant-stdout").start()
         steps = 0
+        started = False
         eof = False
         while not eof:
             try:
@@ -224,11 +269,17 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
                 eof = True
             elif line.startswith("progress "):
                 k, n = map(int, line.split()[1:3])
-                steps = k
+                steps, started = k, True
                 if progress:
                     progress(k, n)
             if timeout is not None and time.monotonic() - t0 > timeout:
                 raise KeyboardInterrupt
+            if not started and startup_timeout is not None and time.monotonic() - t0 > startup_timeout:
+                waits = _last_log_line(logs / f"{plant_name}.log", "waiting for ")
+                failure = (f"the graph did not start within {startup_timeout:g} s"
+                           + (f"; the plant is {waits}" if waits else "")
+                           + f"; see {logs}")
+                break
             # A node that exits before the plant is done stalls lockstep for ever: stop the run.
             for name, p in procs.items():
                 if name in ("foxglove",) or (p.poll() == 0 and steps >= sc.n_steps):
@@ -242,8 +293,9 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
         if failure is None:
             plant.wait()
             if plant.returncode != 0:
-                failure = (f"the plant exited with {_describe_exit(plant.returncode)}; "
-                           f"see {logs / 'plant.log'}")
+                why = _last_log_line(logs / f"{plant_name}.log", "[ERROR]")
+                failure = (f"the plant exited with {_describe_exit(plant.returncode)}"
+                           + (f": {why}" if why else "") + f"; see {logs / (plant_name + '.log')}")
         if failure is None:
             try:
                 recorder.wait(60.0)
@@ -253,6 +305,17 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
     except KeyboardInterrupt:
         interrupted = True
     finally:
+        if interrupted and plant_name in procs:
+            # The plant first: no new samples.  The other nodes then finish what they have
+            # queued (a diagnoser lagging the loop by seconds) before they are stopped.
+            try:
+                _stop({plant_name: procs[plant_name]})
+                print(f"interrupted: letting the queued samples reach the bag (at most "
+                      f"{DRAIN_TIMEOUT:g} s; Ctrl-C again to skip)", file=sys.stderr, flush=True)
+                _drain(bagdir, lambda: all(p.poll() is None for n, p in procs.items()
+                                           if n not in (plant_name, "foxglove")))
+            except KeyboardInterrupt:  # a second Ctrl-C or SIGTERM: stop now
+                pass
         signal.signal(signal.SIGTERM, old_term)
         others = {n: p for n, p in procs.items() if n != "recorder"}
         _stop(others)

@@ -167,7 +167,8 @@ def report_bag(bagdir, outdir=None, plots: bool = True, **metric_kw) -> Dict[str
     run = read_run(bagdir, keys=keys)
     run.meta = {**(run.meta or {}), "parameter_changes": parameter_changes(bagdir)}
     out = outdir if outdir is not None else Path("reports") / run.run_id
-    return {**report(run, out, plots=plots, **metric_kw), "scenario": run.scenario}
+    return {**report(run, out, plots=plots, **metric_kw), "scenario": run.scenario,
+            "damage": list(run.damage)}
 
 
 def compare_runs(runs: Sequence, labels: Optional[Sequence[str]] = None, outdir=".",

@@ -121,6 +121,8 @@ class BlockNode(WindftcNode):
         self.stale = self.decimated = self.caught_up = self.steps = self.commands = 0
         self.timer = HopTimer()
         self.inputs = {k: VectorInput(self, k, self._make_cb(k)) for k in self.block.inputs}
+        for vin in self.inputs.values():  # stamps advance by the run's dt (StampGuard)
+            vin.guard.widen(sc.dt)
         self._ready_timer = self.create_timer(0.01, self._check_ready)
         self.add_on_set_parameters_callback(self._on_set)
         from std_msgs.msg import String
@@ -248,6 +250,13 @@ class BlockNode(WindftcNode):
             pending[ns] = values
             self._try_step()
         return cb
+
+    def input_resynced(self, vin, ns: int) -> None:
+        # A new timeline on one input (StampGuard): forget the last stamp and the
+        # partial sets of the old one, or every later sample would be 'stale'.
+        self._last_ns, self._cache = None, None
+        for p in self._pending.values():
+            p.clear()
 
     def _try_step(self) -> None:
         if not self._ready:

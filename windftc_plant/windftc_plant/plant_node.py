@@ -58,6 +58,8 @@ from .supervisor import Supervisor, age_in_periods
 
 #: Longest wait between two re-sends of one lockstep sample (s).
 MAX_RETRANSMIT_WAIT = 2.0
+#: Exit status of a plant that found another graph's /clock in its ROS domain.
+EXIT_SECOND_GRAPH = 3
 
 
 class PlantNode(WindftcNode):
@@ -107,6 +109,8 @@ class PlantNode(WindftcNode):
         self._latest = {key: None for key in self.in_keys}
         self._latest_t = {key: None for key in self.in_keys}
         self.inputs = {key: VectorInput(self, key, self._make_cb(key)) for key in self.in_keys}
+        for vin in self.inputs.values():  # commands advance by the run's dt (StampGuard)
+            vin.guard.widen(self.dt)
 
         # ------------------------------------------------------- supervisor
         sup = self.declare_parameter("supervisor", not self.lockstep).value
@@ -148,6 +152,7 @@ class PlantNode(WindftcNode):
         self._created = time.monotonic()
         self.status.publish(string_msg("waiting"))
         self._start_timer = self.create_timer(0.05, self._try_start)
+        self.create_timer(0.5, self._check_other_graphs)
         if self.lockstep:
             self._watchdog = self.create_timer(self.retransmit_timeout, self._watch)
         self.get_logger().info(
@@ -196,6 +201,29 @@ class PlantNode(WindftcNode):
         self._recorded_k = int(round(cdr.decode_clock(data) / self.scenario.dt))
         if self.started and not self.done:
             self._advance()
+
+    def _check_other_graphs(self) -> None:
+        """Stop at once if a second /clock publisher (another graph's plant, a replay) is in
+        this ROS domain: two graphs would mix their samples silently."""
+        if self.done or self.exit_code:
+            return
+        try:
+            infos = self.get_publishers_info_by_topic(self.clock.pub.topic_name)
+        except Exception:  # the context is going down
+            return
+        if len(infos) <= 1:
+            return
+        import os
+
+        from windftc_interfaces.fastspin import request_stop
+
+        others = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
+        self.get_logger().error(
+            f"a second graph in ROS domain {os.environ.get('ROS_DOMAIN_ID', '0')}: "
+            f"{len(infos)} publishers on {self.clock.pub.topic_name} (nodes {', '.join(others)}); "
+            "run each graph in its own ROS_DOMAIN_ID")
+        self.exit_code = EXIT_SECOND_GRAPH
+        request_stop()
 
     def waiting_for(self):
         """What the start check still waits for (empty: ready)."""
@@ -287,6 +315,15 @@ class PlantNode(WindftcNode):
         from windftc_interfaces import cdr
 
         return cdr.time_ns(*cdr.split_time(self.plant.t))
+
+    def stamp_horizon_ns(self) -> int:
+        """Latest plausible command stamp: the sample published last, plus half a period.
+
+        A command stamped later answers a sample that does not exist yet: it is rejected
+        (:class:`~windftc_interfaces.rosio.VectorInput`), so in wall-clock mode it is never
+        applied as fresh, and in lockstep it never fills a slot.
+        """
+        return self._ns() + int(0.5 * self.dt * 1e9)
 
     def vector_inputs(self):
         return list(self.inputs.values())

@@ -205,7 +205,7 @@ def _pitch_tunable() -> Tunable:
 def headline(m: Mapping[str, Any]) -> str:
     """The line ``windftc report`` prints (a run that never reaches region III has no speed error)."""
     return (f"||P_g - P_g,opt||_2 = {fmt(m.get('pg_err_l2'), '.4e')} W   RMS omega_g error (region III) = "
-            f"{fmt(m.get('omega_g_rms_err'), '.3f')} rad/s   energy = {fmt(m.get('energy_MWh'), '.3f')} MWh")
+            f"{fmt(m.get('omega_g_rms_err'), '.3f') if m.get('omega_g_rms_err') is not None else 'n/a (never in region III)'} rad/s   energy = {fmt(m.get('energy_MWh'), '.3f')} MWh")
 
 
 STUDY = Study(
