@@ -162,7 +162,7 @@ def main(args) -> int:
         step_us = _graph_bench(sc_full, args.graph_duration, out)
         from .bench_floor import floor_rows  # the per-hop limit of this machine (issue 17)
 
-        floor_rows({sc_full.diagram: step_us})
+        floor_rows(row, {sc_full.diagram: step_us})
     from .study import studies
 
     for st in studies().values():  # each chapter's own rows
@@ -275,14 +275,14 @@ def _tuning_bench(sc, n: int) -> None:
     import yaml
 
     from .campaign import Pool
-    from .studies.ch4.tune import SEED_TABLE_4_5
+    from windftc_control.schemas import LAW_GAINS, LAW_PARAMS
     from .tune import evaluate_gains
 
     data = sc.to_dict()
     data["_source"] = sc.source
     text = yaml.safe_dump(data)
-    keys = tuple(SEED_TABLE_4_5["em_fopid"])
-    base = [SEED_TABLE_4_5["em_fopid"][k] for k in keys]
+    keys = tuple(k for k in LAW_GAINS["em_fopid"] if k != "upsilon")  # Table 4-5 (schema defaults)
+    base = [LAW_PARAMS["em_fopid"][k].default for k in keys]
     tasks = [(text, "em_fopid", keys, tuple(v * (1 + 0.01 * i) for v in base)) for i in range(n)]
     for workers in (1, 2):
         with Pool(workers) as pool:

@@ -115,11 +115,15 @@ def loop_hops(diagram) -> int:
     return max(depth[diagram.producer(k).name] for k in plant.update_inputs)
 
 
-def floor_rows(graph_step_us: Optional[Dict[str, float]] = None, n: int = 2000) -> Dict[str, float]:
-    """Measure the floor and print it (and each graph's step time against hops x floor)."""
-    from windftc_interfaces.diagram import diagram
+def _print_row(name: str, value: str, *_: object) -> None:
+    print(f"{name:<48} {value}")
 
-    from .bench import row
+
+def floor_rows(row=_print_row, graph_step_us: Optional[Dict[str, float]] = None,
+               n: int = 2000) -> Dict[str, float]:
+    """Measure the floor and print it with ``row(name, value)`` (and each graph's step time
+    against hops x floor)."""
+    from windftc_interfaces.diagram import diagram
 
     f = measure(n)
     row("rclpy ping-pong floor, 2 processes (per hop)",

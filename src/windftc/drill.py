@@ -135,7 +135,7 @@ def run_drill(kind: str, scenario: str, duration: float, at: float, bit: int = 2
     from windftc_interfaces.contract import TOPICS
 
     from .bag import iter_raw, new_run_id
-    from .cli import _params
+    from .study import params_snapshot as _params
     from .graph import GraphFailure, run_graph
 
     if kind not in DRILLS:
