@@ -27,6 +27,15 @@ from .record import msg_class
 _BY_NAME = {t.name: t for t in TOPICS.values()}
 
 
+def _first_acked(pub, deadline: float) -> None:
+    """Block until every matched reliable reader acknowledged what ``pub`` sent (or the deadline)."""
+    from rclpy.duration import Duration
+
+    left = max(0.0, deadline - time.monotonic()) + 1.0
+    if pub.get_subscription_count() and hasattr(pub, "wait_for_all_acked"):
+        pub.wait_for_all_acked(Duration(seconds=left))
+
+
 def replay(bag: Path, rate: float = 1.0, topics: Optional[Sequence[str]] = None,
            loop: bool = False, start: float = 0.0, clock: bool = True, wait: float = 15.0) -> int:
     """Publish the bag; ``rate`` 1 = recorded speed, 2 = twice as fast, 0 = flat out."""
@@ -49,9 +58,10 @@ def replay(bag: Path, rate: float = 1.0, topics: Optional[Sequence[str]] = None,
     deadline = time.monotonic() + wait
     while time.monotonic() < deadline and not all(p.get_subscription_count() for p in pubs.values()):
         time.sleep(0.05)
-    # the writer matches before the reader does: a volatile reader misses what is sent
-    # in between, so give the other side a moment (more than enough on a loaded machine)
-    time.sleep(1.0)
+    # The writer can match before the reader does, and a volatile reader misses what is sent
+    # in between: the first message of each topic is sent until a matched reader acknowledged
+    # it (reliable QoS; an event, not a fixed wait), at most ``wait`` s in all.
+    acked: set = set()
     sent = 0
     damage: list = []
     try:
@@ -75,6 +85,9 @@ def replay(bag: Path, rate: float = 1.0, topics: Optional[Sequence[str]] = None,
                 if pub is not None:
                     pub.publish(data)
                     sent += 1
+                    if topic not in acked:
+                        acked.add(topic)
+                        _first_acked(pub, deadline)
             if not loop:
                 break
     except KeyboardInterrupt:
