@@ -108,11 +108,14 @@ def test_observer_rejects_bad_messages_and_keeps_running(ros):
         inf[0] = math.inf
         pub.publish(sensors_msg(0.05, inf))                       # Inf
         shuffled = list(reversed(layout("sensors")))
-        pub.publish(sensors_msg(0.06, list(reversed(good)), shuffled))  # by name: accepted
-        # a rejected message changes no state and produces no output: 2 outputs, t=0.01 and 0.06
+        # by name: accepted.  Stamped one period after the last accepted sample: a rejected
+        # message moves no clock, and 5 periods ahead in no wall time would be a stamp jump
+        # (the input guard's contract, docs/ros2.md).
+        pub.publish(sensors_msg(0.02, list(reversed(good)), shuffled))
+        # a rejected message changes no state and produces no output: 2 outputs, t=0.01 and 0.02
         assert spin_until(ex, lambda: len(est) >= 2), f"got {len(est)} estimate messages"
         stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in est]
-        assert stamps == pytest.approx([0.01, 0.06])
+        assert stamps == pytest.approx([0.01, 0.02])
 
         def rejected():
             for d in diags:

@@ -13,7 +13,7 @@ pytestmark = pytest.mark.ros
 
 def test_interrupted_run_keeps_every_nodes_last_sample(tmp_path):
     from windftc.bag import read_run
-    from windftc.cli import _params
+    from windftc.study import params_snapshot as _params
     from windftc.graph import run_graph
     from windftc_faults.scenario import load_scenario
 

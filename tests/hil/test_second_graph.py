@@ -40,7 +40,7 @@ def test_plant_stops_on_a_second_clock_publisher(ros):
 
 def test_launcher_names_the_second_graph(ros, tmp_path):
     """Through ``run_graph``: the failure line says why the plant stopped."""
-    from windftc.cli import _params
+    from windftc.study import params_snapshot as _params
     from windftc.graph import GraphFailure, run_graph
     from windftc_faults.scenario import load_scenario
 
@@ -57,7 +57,7 @@ def test_launcher_names_the_second_graph(ros, tmp_path):
 def test_startup_wait_has_a_limit_and_says_what_for(tmp_path):
     """The recorder can never be ready (the pitch command is remapped away from the topic it
     waits for): the run fails at the start-up limit naming the recorder's 'ready'."""
-    from windftc.cli import _params
+    from windftc.study import params_snapshot as _params
     from windftc.graph import GraphFailure, run_graph
     from windftc_faults.scenario import load_scenario
 

@@ -253,8 +253,9 @@ class BlockNode(WindftcNode):
 
     def input_resynced(self, vin, ns: int) -> None:
         # A new timeline on one input (StampGuard): forget the last stamp and the
-        # partial sets of the old one, or every later sample would be 'stale'.
-        self._last_ns, self._cache = None, None
+        # partial sets and the stepping anchor of the old one, or every later sample
+        # would be 'stale' (or 'not due yet').
+        self._last_ns, self._step_ns, self._cache = None, None, None
         for p in self._pending.values():
             p.clear()
 
