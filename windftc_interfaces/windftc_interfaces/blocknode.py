@@ -114,6 +114,7 @@ class BlockNode(WindftcNode):
         expect = self.declare_parameter("expect_subscribers", [0] * len(self.outputs)).value
         self._expect = [int(n) for n in expect] + [0] * (len(self.outputs) - len(expect))
         self._ready = False
+        self._stopping = False
         self._pending: Dict[str, Dict[int, Tuple[float, ...]]] = {k: {} for k in self.block.inputs}
         self._last_ns: Optional[int] = None
         self._step_ns: Optional[int] = None
@@ -197,7 +198,10 @@ class BlockNode(WindftcNode):
     def _on_status(self, msg) -> None:
         # Only a run this node took part in: the status is latched, so a node started
         # while a finished plant is still up would otherwise get its 'done' and leave.
-        if msg.data.startswith("done") and self._last_ns is not None:
+        if msg.data.startswith("done") and self._last_ns is not None and not self._stopping:
+            # the run is over: step nothing more (a straggler's answer could block on a reader
+            # that is gone) and leave once the last outputs are out
+            self._stopping = True
             self.get_logger().info(f"run status '{msg.data}': stopping")
             from .fastspin import request_stop
 
@@ -260,7 +264,7 @@ class BlockNode(WindftcNode):
             p.clear()
 
     def _try_step(self) -> None:
-        if not self._ready:
+        if not self._ready or self._stopping:
             return
         while True:
             if self._pending:
