@@ -12,7 +12,6 @@ study module and one entry-point line.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from importlib.metadata import entry_points
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple
 
 #: The entry-point group studies register under.
@@ -83,18 +82,11 @@ class Study:
     bench: Optional[Callable[..., Dict[str, Any]]] = None
 
 
-_CACHE: Dict[str, Study] = {}
-
-
 def studies() -> Dict[str, Study]:
-    """Every registered study by name (loaded once from the entry points)."""
-    if not _CACHE:
-        for ep in entry_points(group=GROUP):
-            st = ep.load()
-            if not isinstance(st, Study):
-                raise TypeError(f"entry point {ep.name} = {ep.value} is not a windftc Study")
-            _CACHE[st.name] = st
-    return _CACHE
+    """Every registered study by name (the ``windftc.studies`` entry points)."""
+    from windftc_interfaces.registry import registered
+
+    return registered(GROUP, Study)
 
 
 def study_for(diagram: Optional[str]) -> Study:

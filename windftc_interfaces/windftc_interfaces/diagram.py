@@ -163,20 +163,11 @@ class Diagram:
 #: diagram is declared by the package whose blocks it wires (``windftc_control.diagrams``),
 #: never named here.
 GROUP = "windftc.diagrams"
-_REGISTRY: Dict[str, Diagram] = {}
-
-
 def diagrams() -> Dict[str, Diagram]:
-    """Every registered diagram by name (loaded once from the ``windftc.diagrams`` entry points)."""
-    if not _REGISTRY:
-        from importlib.metadata import entry_points
+    """Every registered diagram by name (the ``windftc.diagrams`` entry points)."""
+    from .registry import registered
 
-        for ep in entry_points(group=GROUP):
-            d = ep.load()
-            if not isinstance(d, Diagram):
-                raise TypeError(f"entry point {ep.name} = {ep.value} is not a Diagram")
-            _REGISTRY[d.name] = d
-    return _REGISTRY
+    return registered(GROUP, Diagram)
 
 
 def diagram(name: str = "ch4") -> Diagram:
