@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 from typing import Dict, List, Optional
 
-import yaml
+
 
 from windftc_interfaces.config import EXIT_CONFIG_ERROR, ConfigError
 
@@ -168,6 +168,8 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_run(args) -> int:
+    from windftc_interfaces.scenario import parse_value
+
     from .graph import run_graph
 
     sc = _scenario(args)
@@ -180,7 +182,7 @@ def cmd_run(args) -> int:
         if not node or not sep or not name:
             raise ConfigError("--node-param", item, "expected NODE:NAME:=VALUE")
         node_args.setdefault(node, []).extend(["-p", assignment])
-        node_params.setdefault(node, {})[name] = yaml.safe_load(value)
+        node_params.setdefault(node, {})[name] = parse_value(value)
     fox = (args.foxglove_host, args.foxglove_port) if args.foxglove else None
     if fox:
         print(f"foxglove: ws://{fox[0]}:{fox[1]} (layout docs/foxglove/windftc.json)", file=sys.stderr)

@@ -1,7 +1,8 @@
 """One parameter path: a start-up value and a live value of every block reach its kernel.
 
-Each block of each shipped diagram (plants aside: the plant node steers the
-run) is built as the generic :class:`BlockNode` with a parameter override,
+Each block of each shipped diagram is built as its node (the generic
+:class:`BlockNode`; the plant, which steps the run, as ``PlantNode`` on the
+same :class:`~windftc_interfaces.blockparams.BlockParameters`) with a parameter override,
 the path of ``ros2 run ... --ros-args -p name:=value`` and of a parameter
 file; then one live parameter is changed through ``set_parameters``, the path
 of ``ros2 param set``.  Both must arrive in the component's packed parameter
@@ -124,3 +125,61 @@ def test_selection_at_startup_builds_that_law_and_read_only_refused(ros):
 def test_value_the_factory_cannot_take_is_refused(ros):
     with pytest.raises(ConfigError, match="dt"):
         BlockNode("torque_controller", "ch4", parameter_overrides=[Parameter("dt", value=0.02)])
+
+
+# ------------------------------------------------------------------ the plant block
+PLANT_CASES = [("thesis_ch4", "J_g", 400.0), ("thesis_ch5", "J_r", 1.0e5),
+               ("thesis_ch6_ase", None, None)]
+
+
+@pytest.mark.parametrize("scenario,name,value", PLANT_CASES)
+def test_plant_startup_value_reaches_the_kernel_and_constants_are_read_only(ros, scenario, name,
+                                                                             value):
+    """The plant node builds its block through the same parameter path."""
+    from windftc_plant.plant_node import PlantNode
+
+    sc = load_scenario(scenario)
+    probe = build_component(diagram(sc.diagram).block("plant"), sc)
+    if name is None:  # the first numeric parameter, changed by 10 %
+        name = next(n for n in probe.SCHEMA.numeric if probe.SCHEMA[n].kind == "float")
+        value = _other(probe.SCHEMA[name], probe.effective_params()[name])
+    node = PlantNode(parameter_overrides=[Parameter("scenario", value=scenario),
+                                          Parameter(name, value=value)])
+    try:
+        comp = node.plant
+        par = comp.SCHEMA[name]
+        assert comp.params[comp.SCHEMA.index(name)] == pytest.approx(par.si(value), rel=1e-12)
+        assert node.get_parameter(name).value == value
+        res = node.set_parameters([Parameter(name, value=value * 1.5)])[0]
+        if par.live:
+            assert res.successful, res.reason
+            assert comp.params[comp.SCHEMA.index(name)] == pytest.approx(par.si(value * 1.5))
+        else:  # a turbine constant: refused with the reason, kernel unchanged
+            assert not res.successful and "read-only" in res.reason
+            assert comp.params[comp.SCHEMA.index(name)] == pytest.approx(par.si(value), rel=1e-12)
+    finally:
+        node.destroy_node()
+
+
+def test_plant_refuses_a_value_it_would_ignore(ros):
+    from windftc_plant.plant_node import PlantNode
+
+    with pytest.raises(ConfigError, match="omega_n.*injector"):
+        PlantNode(parameter_overrides=[Parameter("omega_n", value=5.0)])
+    with pytest.raises(ConfigError, match="dt"):
+        PlantNode(parameter_overrides=[Parameter("dt", value=0.02)])
+
+
+def test_plant_supervisor_parameter_set_live_takes_effect(ros):
+    from windftc_plant.plant_node import PlantNode
+
+    node = PlantNode(parameter_overrides=[Parameter("lockstep", value=False)])
+    try:
+        assert node.supervisor is not None
+        res = node.set_parameters([Parameter("timeout_periods", value=7)])[0]
+        assert res.successful, res.reason
+        assert node.supervisor.timeout_periods == 7
+        res = node.set_parameters([Parameter("timeout_periods", value=0)])[0]
+        assert not res.successful and node.supervisor.timeout_periods == 7
+    finally:
+        node.destroy_node()

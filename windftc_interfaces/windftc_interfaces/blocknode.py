@@ -17,16 +17,11 @@ block answers ``t_k``, and the plant advances once its update inputs are in.
   re-anchors).  In lockstep every sample is one period after the last.
 * Inputs go through the contract checks of :class:`~.rosio.VectorInput`; a
   rejected message never fills a slot.
-* **One parameter path.**  The block's schema (``component.SCHEMA``) gives
-  every numeric parameter once, under one name, with its range and unit;
-  the component's *selections* (the law, observer kind, ... chosen by the
-  scenario, :meth:`Component.selections`) are read-only string parameters.
-  A start-up value (``--ros-args -p kp:=5.0`` or a parameter file) is passed
-  to the block's factory, which builds the component with it, and the node
-  checks that it arrived in the kernel's packed parameters (a value the
-  factory cannot take is refused with the reason, never ignored).  ``ros2
-  param set`` on a live parameter applies on the next step
-  (:meth:`Component.set_param`); a read-only one is refused with its reason.
+* **One parameter path** (:class:`~.blockparams.BlockParameters`, shared with
+  the plant node): every schema parameter once, under one name, with its
+  range and unit; a start-up value goes to the block's factory and is checked
+  to arrive in the kernel; ``ros2 param set`` on a live parameter applies on
+  the next step, a read-only one is refused with its reason.
 * A component with ``parse_command(text, t)`` (the fault injector) takes
   live commands on ``/windftc/faults/command``.
 * On ``/windftc/run/status`` ``done`` the node exits (``exit_on_done``).
@@ -37,20 +32,15 @@ bare it runs its diagram's default scenario (:attr:`Diagram.default_scenario`).
 from __future__ import annotations
 
 import time
-from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
+from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from .component import as_array, block_values
+from .blockparams import BlockParameters
+from .component import as_array
 from .contract import TOPICS
-from .rosio import (HopTimer, VectorInput, VectorOutput, WindftcNode, declare_schema, qos_profile,
+from .rosio import (HopTimer, VectorInput, VectorOutput, WindftcNode, qos_profile,
                     spin_node)
-
-
-def _same(a: Any, b: Any) -> bool:
-    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
-        return float(a) == float(b) or abs(float(a) - float(b)) <= 1e-12 * max(1.0, abs(float(b)))
-    return a == b
 
 
 class BlockNode(WindftcNode):
@@ -70,7 +60,7 @@ class BlockNode(WindftcNode):
         from windftc_interfaces.scenario import load_scenario
 
         from .config import ConfigError
-        from .diagram import build_component, diagram
+        from .diagram import diagram
 
         home = diagram(diagram_name)
         scenario = self.declare_parameter("scenario", home.default_scenario).value
@@ -82,28 +72,10 @@ class BlockNode(WindftcNode):
             raise ConfigError(sc.source or sc.name, "diagram",
                               f"diagram {sc.diagram!r} has no block {block_name!r} "
                               f"(its blocks: {', '.join(diagram(sc.diagram).names)})") from None
-        # selections first: they decide the schema (a law's gains)
-        probe = build_component(self.block, sc)
-        chosen = probe.selections()
-        from rcl_interfaces.msg import ParameterDescriptor
-
-        given: Dict[str, Any] = {}
-        for name, default in chosen.items():
-            got = self.declare_parameter(name, default, ParameterDescriptor(
-                read_only=True, description=f"{name} of {block_name}, chosen by the scenario "
-                                            "(read-only: a restart builds a new component)")).value
-            if got != default:
-                given[name] = got
-        if given:
-            probe = self._build(build_component, sc, given)
-        self.schema = probe.SCHEMA
-        if self.schema is not None:
-            current = block_values(probe)
-            names = [n for n in self.schema if n not in chosen]
-            values = declare_schema(self, self.schema, current, names=names)
-            given.update({k: v for k, v in values.items() if not _same(v, current.get(k, v))})
-        self.component = self._build(build_component, sc, given) if given else probe
-        self._check_arrived(given)
+        self.parameters = BlockParameters(self, self.block, sc,
+                                          now=lambda: (self._last_ns or 0) * 1e-9)
+        self.schema = self.parameters.schema
+        self.component = self.parameters.component
         self.component.reset()
         self.period_ns = int(round(float(sc.dt) * 1e9))
         self.max_catch_up = int(self.declare_parameter("max_catch_up", 50).value)
@@ -125,7 +97,7 @@ class BlockNode(WindftcNode):
         for vin in self.inputs.values():  # stamps advance by the run's dt (StampGuard)
             vin.guard.widen(sc.dt)
         self._ready_timer = self.create_timer(0.01, self._check_ready)
-        self.add_on_set_parameters_callback(self._on_set)
+        self.add_on_set_parameters_callback(self.parameters.on_set)
         from std_msgs.msg import String
 
         if hasattr(self.component, "parse_command"):
@@ -138,52 +110,6 @@ class BlockNode(WindftcNode):
         self.get_logger().info(f"block {block_name} of diagram {sc.diagram} (scenario {sc.name}"
                                f"{', ' + sel if sel else ''}): {', '.join(self.block.inputs) or '-'}"
                                f" -> {', '.join(self.block.outputs)}")
-
-    # ---------------------------------------------------------------- params
-    def _build(self, build_component, sc, params: Mapping[str, Any]):
-        from .config import ConfigError
-
-        try:
-            return build_component(self.block, sc, **params)
-        except ConfigError:
-            raise
-        except (TypeError, ValueError, KeyError) as exc:
-            raise ConfigError(f"node {self.get_name()}", ", ".join(params), str(exc)) from None
-
-    def _check_arrived(self, given: Mapping[str, Any]) -> None:
-        """Every start-up value must be what the component runs with (else refuse it)."""
-        from .config import ConfigError
-
-        have = block_values(self.component)
-        for name, value in given.items():
-            if name in have and not _same(have[name], value):
-                raise ConfigError(f"node {self.get_name()}", name,
-                                  f"start-up value {value!r} not taken by the component (it runs "
-                                  f"with {have[name]!r}): set it in the scenario file instead")
-
-    def _on_set(self, params):
-        from rcl_interfaces.msg import SetParametersResult
-
-        changes = []
-        for p in params:
-            if self.schema is None or p.name not in self.schema:
-                continue  # node-level parameters (rclpy checks their descriptors)
-            par = self.schema[p.name]
-            if not par.live:
-                return SetParametersResult(successful=False, reason=f"{p.name} is read-only: "
-                                           f"{par.read_only_reason or 'fixed at start'}")
-            value = p.value
-            if par.kind == "float" and isinstance(value, int) and not isinstance(value, bool):
-                value = float(value)
-            problem = par.check(value)
-            if problem:
-                return SetParametersResult(successful=False, reason=problem)
-            changes.append((p.name, value))
-        for name, value in changes:
-            self.component.set_param(name, self.schema[name].si(value))
-            t = (self._last_ns or 0) * 1e-9
-            self.note_parameter_change(f"t={t:.2f}: {name}={value}")
-        return SetParametersResult(successful=True)
 
     def _on_command(self, msg) -> None:
         t = (self._last_ns or 0) * 1e-9

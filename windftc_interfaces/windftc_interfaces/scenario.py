@@ -504,6 +504,21 @@ def load_scenario(path_or_name: Union[str, Path]) -> Scenario:
     return parse_scenario(load_yaml(path), path)
 
 
+def parse_value(text: str) -> Any:
+    """A command-line value as YAML, with ``1e5``-style numbers read as numbers.
+
+    YAML 1.1 (PyYAML) reads an exponent without a dot (``1e5``) as a string; a
+    user typing ``--set plant.J_r=1e5`` means the number.
+    """
+    value = yaml.safe_load(text)
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            pass
+    return value
+
+
 def apply_text_overrides(scenario: Scenario, items: Sequence[str]) -> Scenario:
     """Apply command-line style overrides, in file units.
 
@@ -524,7 +539,7 @@ def apply_text_overrides(scenario: Scenario, items: Sequence[str]) -> Scenario:
         head = key.partition(".")[0]
         if "." in key and head in _block_names(scenario):
             # <block>.<param>=<yaml value>: a block parameter by its schema name (file units)
-            blk.setdefault(head, {})[key.partition(".")[2]] = yaml.safe_load(val)
+            blk.setdefault(head, {})[key.partition(".")[2]] = parse_value(val)
         elif key.startswith("controllers.") and key.count(".") >= 2:
             # controllers.<section>.<key>=<yaml value>, e.g. controllers.current.kind=fsmc (chapter 6)
             ctl = copy.deepcopy(dict(top.get("controllers", scenario.controllers)))
@@ -533,7 +548,7 @@ def apply_text_overrides(scenario: Scenario, items: Sequence[str]) -> Scenario:
             for part in path:
                 node[part] = dict(node.get(part) or {})
                 node = node[part]
-            node[leaf] = yaml.safe_load(val)
+            node[leaf] = parse_value(val)
             top["controllers"] = ctl
         elif "." in key:
             fid, _, fld = key.partition(".")

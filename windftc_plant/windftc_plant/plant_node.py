@@ -48,7 +48,9 @@ from std_msgs.msg import String
 from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.component import as_array
 from windftc_interfaces.contract import TOPICS
-from windftc_interfaces.diagram import build_component, diagram
+from windftc_interfaces.blockparams import BlockParameters
+from windftc_interfaces.config import ConfigError
+from windftc_interfaces.diagram import diagram
 from windftc_interfaces.rosio import (ClockOutput, VectorInput, VectorOutput, WindftcNode,
                                       declare_schema, qos_profile, spin_node, string_msg,
                                       string_publisher)
@@ -63,8 +65,10 @@ EXIT_SECOND_GRAPH = 3
 
 
 class PlantNode(WindftcNode):
-    def __init__(self):
-        super().__init__("plant")
+    """The plant block as the node that steps the run (see the module docstring)."""
+
+    def __init__(self, **kwargs):
+        super().__init__("plant", **kwargs)
         p = self.declare_parameter
         scenario = p("scenario", "thesis_ch4").value
         self.lockstep = bool(p("lockstep", True).value)
@@ -87,7 +91,11 @@ class PlantNode(WindftcNode):
         self.dt = sc.dt
         dia = diagram(sc.diagram)
         self.block = next(b for b in dia.blocks if b.update_inputs)
-        self.plant = build_component(self.block, sc)
+        self.parameters = BlockParameters(self, self.block, sc, now=lambda: self.k * self.dt)
+        self.plant = self.parameters.component
+        if abs(getattr(self.plant, "dt", sc.dt) - sc.dt) > 1e-12 * sc.dt:
+            raise ConfigError(f"node {self.get_name()}", "dt", "the plant steps with the "
+                              f"scenario's dt ({sc.dt:g} s): set dt in the scenario file")
         self.plant.reset()
         self._warm_up()
         self.n_steps = sc.n_steps
@@ -124,6 +132,7 @@ class PlantNode(WindftcNode):
                 getattr(tp, "omega_nom", 162.0), **values)
             self.create_subscription(String, TOPICS["supervisor_command"].name, self._on_sup_cmd,
                                      qos_profile(TOPICS["supervisor_command"].qos))
+        self.add_on_set_parameters_callback(self._on_set)
         self._truth_i = None
         if "truth" in self.block.outputs:
             names = TOPICS["truth"].channel_names
@@ -177,6 +186,28 @@ class PlantNode(WindftcNode):
         finally:
             for a, v in zip(self.plant.arrays(), saved):
                 a[...] = v
+
+    def _on_set(self, params):
+        """``ros2 param set``: plant parameters by the block path, supervisor ones to it."""
+        from rcl_interfaces.msg import SetParametersResult
+
+        res = self.parameters.on_set([p for p in params if p.name not in SUPERVISOR_SCHEMA])
+        if not res.successful:
+            return res
+        changes = []
+        for p in params:
+            if p.name in SUPERVISOR_SCHEMA and self.supervisor is not None:
+                par, value = SUPERVISOR_SCHEMA[p.name], p.value
+                if par.kind == "float" and isinstance(value, int) and not isinstance(value, bool):
+                    value = float(value)
+                problem = par.check(value)
+                if problem:
+                    return SetParametersResult(successful=False, reason=problem)
+                changes.append((p.name, int(value) if par.kind == "int" else value))
+        for name, value in changes:
+            setattr(self.supervisor, name, value)
+            self.note_parameter_change(f"t={self.k * self.dt:.2f}: supervisor {name}={value}")
+        return SetParametersResult(successful=True)
 
     # ----------------------------------------------------------- start/stop
     def _on_ready(self, msg: String) -> None:

@@ -246,6 +246,10 @@ class TurbineComponent(Component):
         s[K.S_ETA_FACTOR] = 1.0
         K.refresh(s, self._params, self._hub, self._shear)
 
+    def selections(self):
+        """The pitch model's realisation (``pitch.realisation`` of the turbine file)."""
+        return {"realisation": self.turbine_params.pitch_realisation}
+
     # ------------------------------------------------------------ tables
     @property
     def n_samples(self) -> int:
