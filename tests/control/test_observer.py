@@ -179,7 +179,7 @@ def test_end_of_a_long_stuck_fault_does_not_flag_the_partner():
     """Regression (closed loop, thesis_ch4 with wind seed 2): the CUSUM onset test idles while
     a pair is in fault; before, the 200 s stuck beta1_m1 (2700-2900 s) charged it so far that
     the partner beta1_m2 was flagged at 2900.3 s, when the fault ended."""
-    from windftc.fdi_report import _scenario, run_mode
+    from windftc.studies.ch4.fdi_report import _scenario, run_mode
     from windftc_interfaces.contract import layout
 
     sc = _scenario("thesis_ch4", "none", seed=2, duration=2920.0)

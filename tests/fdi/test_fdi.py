@@ -8,7 +8,7 @@ from windftc_faults.models import FaultSpec
 from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.contract import layout
 
-from windftc.fdi_report import (REALISATIONS, _scenario, detectability_bounds, fdi_table,
+from windftc.studies.ch4.fdi_report import (REALISATIONS, _scenario, detectability_bounds, fdi_table,
                                 pitch_detectability, run_mode, window_metrics)
 
 #: Our stated delays (s, from the fault onset; F7 = fault 9, eta_dt 0.97 -> 0.92), benchmark faults on the thesis' turbine

@@ -33,7 +33,7 @@ def _bag(tmp_path, src, bulk: bool):
 
 
 def test_metrics_unchanged_vs_message_by_message_reading(run_factory, signal_factory, tmp_path):
-    from windftc.metrics import compute_metrics
+    from windftc.studies.ch4.metrics import compute_metrics
     from windftc.studies.ch4 import REPORT_TOPICS
     from windftc.summary import report_bag
 

@@ -5,9 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from windftc.metrics import (compute_metrics, detection_metrics, fault_windows, optimal_power,
-                             pitch_metrics, power_metrics, seed_reference, speed_metrics,
-                             violation_metrics)
+from windftc.metrics import fault_windows
+from windftc.studies.ch4.metrics import (compute_metrics, detection_metrics, optimal_power,
+                                         pitch_metrics, power_metrics, seed_reference, speed_metrics,
+                                         violation_metrics)
 from windftc_interfaces.contract import DEG
 
 

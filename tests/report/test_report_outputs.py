@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from windftc.metrics import compute_metrics
 from windftc.plots import envelope
+from windftc.studies.ch4.metrics import compute_metrics
 from windftc.studies.ch4 import write_summary
 from windftc.summary import compare_runs, report
 
@@ -60,7 +60,7 @@ def test_make_plots_writes_nonempty_pngs(reported):
 
 
 def test_no_fdi_plot_without_flags(run_factory, tmp_path):
-    from windftc.plots import plot_fdi
+    from windftc.studies.ch4.plots import plot_fdi
     assert plot_fdi(run_factory(n=200), tmp_path / "fdi.png") is None
     assert not (tmp_path / "fdi.png").exists()
 

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from windftc.bag import Run
-from windftc.metrics import compute_metrics, fault_windows
+from windftc.metrics import fault_windows
+from windftc.studies.ch4.metrics import compute_metrics
 from windftc.sim import simulate
-from windftc.zoom import PAD, detection_instant, plot_fault_zooms
+from windftc.studies.ch4.zoom import PAD, detection_instant, plot_fault_zooms
 from windftc_interfaces.scenario import load_scenario
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "graph_60s.yaml"

@@ -10,7 +10,7 @@ parameters ``accommodate_pitch`` (F5/F6) and ``accommodate_converter`` (F8);
 
 Registered as ``ch4_ftc`` by entry point (``windftc.diagrams``); the in-process runner and
 the comparison of passive / active / no accommodation
-(:mod:`windftc.fdi_report`) use it directly.
+(:mod:`windftc.studies.ch4.fdi_report`) use it directly.
 """
 from __future__ import annotations
 

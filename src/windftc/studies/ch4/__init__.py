@@ -1,7 +1,7 @@
 """The chapter-4 study: the 4.8 MW benchmark turbine with pitch FTC (diagrams ``ch4``, ``ch4_ftc``).
 
 What the generic commands need of chapter 4: the report topics, the
-metrics (:func:`windftc.metrics.compute_metrics`), the single-run report and
+metrics (:func:`.metrics.compute_metrics`), the figures (:mod:`.plots`), the single-run report and
 the comparison table against the thesis' ||P_g - P_g,opt||_2 (Table 4-33),
 the parameter snapshot, and the tunable pitch laws (Table 4-5, Sec. 4.5.2).
 """
@@ -11,11 +11,11 @@ import math
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
-from windftc.metrics import SEED_PG_ERR_L2, compute_metrics, seed_reference
-from windftc.plots import make_plots, plot_compare
 from windftc.study import Study, Tunable, effective_params, plain
 from windftc.summary import Table, controllers_text, fmt, scenario_table, write_page
 
+from .metrics import SEED_PG_ERR_L2, compute_metrics, seed_reference
+from .plots import make_plots, plot_compare
 from .tune import run_objective
 
 #: Contract topics a single-run report reads (metrics and plots use no others);
@@ -122,7 +122,7 @@ def report(run, outdir, plots: bool = True, **metric_kw) -> Dict[str, Any]:
     """
     metrics = compute_metrics(run, **metric_kw)
     if plots:
-        from windftc.zoom import plot_fault_zooms
+        from .zoom import plot_fault_zooms
 
         plots = make_plots(run, outdir) + plot_fault_zooms(run, outdir)
     else:

@@ -16,8 +16,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .metrics import fault_windows
-from .plots import finish_figure, new_figure
+from windftc.metrics import fault_windows
+from windftc.plots import finish_figure, new_figure
 
 #: Seconds shown before a fault starts and after it ends.
 PAD = 5.0

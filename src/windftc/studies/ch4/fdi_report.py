@@ -1,12 +1,12 @@
 """FDI table of the benchmark faults on both pitch realisations (issues 12, 18).
 
-``python -m windftc.fdi_report [--out reports/fdi] [--seeds 5] [--duration S]`` runs, in
+``python -m windftc.studies.ch4.fdi_report [--out reports/fdi] [--seeds 5] [--duration S]`` runs, in
 process (fused loop), ``odgaard2013`` (the benchmark data file's nine faults and the
 benchmark model's sensor noise) on both pitch realisations (:data:`REALISATIONS`:
 ``benchmark`` = the model's tf2ss state switch, ``physical`` = continuous angle), with
 the PI and the EM-FOPID pitch laws, over wind seeds 1..``--seeds``; and prints the FDI
 table: detection and isolation delay per fault (median and range over the seeds),
-false alarms and misses against the benchmark requirement (:data:`windftc.metrics.REQUIREMENT_TS`),
+false alarms and misses against the benchmark requirement (:data:`windftc.studies.ch4.metrics.REQUIREMENT_TS`),
 with the known-signal bound (:func:`pitch_detectability`) beside each pitch fault for
 the realisation it applies to.  Markdown + JSON in ``--out``.
 
@@ -54,7 +54,7 @@ LAWS: Mapping[str, str] = {"PI": "none", "EM-FOPID": "passive"}
 
 def _scenario(name_or_sc, mode: str, seed: Optional[int] = None,
               duration: Optional[float] = None, turbine: Optional[str] = None) -> Scenario:
-    from .campaign import wind_for_seed
+    from windftc.campaign import wind_for_seed
 
     sc = load_scenario(name_or_sc) if isinstance(name_or_sc, str) else name_or_sc
     if turbine is not None:
@@ -75,8 +75,8 @@ def run_mode(sc: Scenario, mode: str = "none", record: Sequence[str] = RECORD,
     from windftc_control.ftc import CH4_FTC
     from windftc_interfaces.diagram import CH4, build_component
 
-    from .fused import FusedLoop
-    from .sim import sample_times
+    from windftc.fused import FusedLoop
+    from windftc.sim import sample_times
 
     dia = CH4_FTC if MODES[mode][1] == "ch4_ftc" else CH4
     comps = {}
@@ -403,7 +403,7 @@ def markdown(results: Mapping[str, Any]) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m windftc.fdi_report", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m windftc.studies.ch4.fdi_report", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="reports/fdi")
     ap.add_argument("--seeds", type=int, default=5, help="wind seeds 1..N")
     ap.add_argument("--duration", type=float, default=None, help="shorten every run (s)")
