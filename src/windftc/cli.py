@@ -6,7 +6,7 @@ one line naming the file and key and exits with status 2.
 from __future__ import annotations
 
 import argparse
-import copy
+
 import sys
 import time
 from pathlib import Path
@@ -16,7 +16,7 @@ from typing import Dict, List, Optional
 
 from windftc_interfaces.config import EXIT_CONFIG_ERROR, ConfigError
 
-from .study import params_snapshot
+from .study import params_snapshot, study_of_run, study_options
 
 DEFAULT_BAGS = Path("bags")
 
@@ -78,7 +78,8 @@ def _check_numbers(args) -> None:
 
 def _check_scenario(sc, label: str) -> None:
     """The overridden scenario as the nodes will load it: round trip through its schema, the
-    wind mapping (chapter 4) and the step limit, naming the key (before any node starts)."""
+    plant block built from it (its turbine and wind) and the step limit, naming the key (before
+    any node starts)."""
     import tempfile
 
     from windftc_faults.scenario import load_scenario
@@ -88,19 +89,22 @@ def _check_scenario(sc, label: str) -> None:
                           f"steps; at most {MAX_STEPS} ({MAX_STEPS * sc.dt:g} s)")
     with tempfile.TemporaryDirectory() as tmp:
         try:
-            back = load_scenario(sc.dump(Path(tmp) / "scenario.yaml"))
+            load_scenario(sc.dump(Path(tmp) / "scenario.yaml"))
         except ConfigError as exc:
             raise ConfigError(label, exc.key, exc.problem) from None
         except ValueError as exc:
             raise ConfigError(label, "scenario", str(exc)) from None
-    if back.diagram == "ch4":
-        from windftc_plant.wind import WindField
+    from windftc_interfaces.diagram import build_component, diagram
 
-        try:
-            WindField.from_spec(back.wind, file=label,
-                                base_dir=Path(sc.source).parent if sc.source else None)
-        except ConfigError as exc:
-            raise ConfigError(label, f"wind.{exc.key}", exc.problem) from None
+    plant = next(b for b in diagram(sc.diagram).blocks if b.update_inputs)
+    try:
+        build_component(plant, sc)
+    except ConfigError as exc:
+        if exc.file not in (str(sc.source), "<memory>"):
+            raise  # another file (the turbine's): it names that file and key
+        raise ConfigError(label, exc.key, exc.problem) from None
+    except (TypeError, ValueError, KeyError) as exc:
+        raise ConfigError(label, plant.name, str(exc)) from None
 
 
 def _scenario(args):
@@ -113,30 +117,19 @@ def _scenario(args):
         over["duration"] = args.duration
     if args.seed is not None:
         over["seed"] = args.seed
-    torque = getattr(args, "torque", None)
-    if args.pitch or args.no_observer or torque:
-        ctl = copy.deepcopy(dict(sc.controllers))
-        if args.pitch:
-            ctl["pitch"] = {**dict(ctl.get("pitch") or {}), "algorithm": args.pitch}
-        if torque:  # chapter 5 region-II law (diagram ch5)
-            tq = dict(ctl.get("torque") or {})
-            if tq.get("gains") and not set(tq["gains"]) & {"smc", "softsmc", "fntsmc"}:
-                tq.pop("gains")  # flat gains belong to the replaced law
-            ctl["torque"] = {**tq, "algorithm": torque}
-        if args.no_observer:
-            ctl["observer"] = {**dict(ctl.get("observer") or {}), "enabled": False}
-        over["controllers"] = ctl
     try:
         sc = sc.with_overrides(**{k: v for k, v in over.items() if v is not None})
     except ValueError as exc:  # e.g. a duration that is not a whole number of steps
         raise ConfigError(_CLI, "--duration" if args.duration is not None else "override",
                           str(exc)) from None
-    if args.set:
+    items = [i for o in study_options().values() if (i := o.item(getattr(args, o.dest, None)))]
+    items += args.set or []
+    if items:
         try:
-            sc = apply_text_overrides(sc, args.set)
+            sc = apply_text_overrides(sc, items)
         except ValueError as exc:
             raise ConfigError("--set", "override", str(exc)) from None
-    overridden = args.duration is not None or args.seed is not None or args.set or len(over) > 1
+    overridden = args.duration is not None or args.seed is not None or bool(items)
     _check_scenario(sc, f"{args.scenario}{' (with the command-line overrides)' if overridden else ''}")
 
     from windftc_interfaces.diagram import check_block_params
@@ -156,10 +149,11 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="shipped scenario name (see 'windftc scenarios') or a YAML path")
     p.add_argument("--duration", type=float, help="simulate only the first DURATION seconds")
     p.add_argument("--seed", type=int, help="override the scenario's random seed")
-    p.add_argument("--pitch", choices=("pi", "fopid", "em_fopid"), help="pitch algorithm")
-    p.add_argument("--no-observer", action="store_true", help="controllers read sensor 1 directly (no FDI)")
-    p.add_argument("--torque", choices=("smc", "softsmc", "fntsmc"),
-                   help="region-II torque law of a chapter-5 scenario (controllers.torque.algorithm)")
+    for o in study_options().values():  # each study's shorthands (one --set item each)
+        if o.choices:
+            p.add_argument(o.flag, dest=o.dest, choices=o.choices, help=o.help)
+        else:
+            p.add_argument(o.flag, dest=o.dest, action="store_true", help=o.help)
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="scenario override, e.g. F7.severity=1.0, drop=F4, F2.kind=sensor_gain")
     p.add_argument("--bags", default=str(DEFAULT_BAGS), help="folder for run directories (default: bags)")
@@ -249,8 +243,7 @@ def cmd_report(args) -> int:
 
         bags = [Path(b) for b in args.bag]
         runs = [read_run(b) for b in bags]
-        labels = args.labels or [r.meta.get("controllers", {}).get("pitch", {}).get("algorithm", r.run_id)
-                                 for r in runs]
+        labels = args.labels or [(study_of_run(r).label or (lambda run: run.run_id))(r) for r in runs]
         out = Path(args.out or "reports/compare")
         res = compare_runs(runs, labels, out)
         print(f"comparison: {res['md']}")

@@ -58,6 +58,40 @@ class Tunable:
 
 
 @dataclass(frozen=True)
+class Option:
+    """A command-line shorthand a study offers ``windftc sim/run``: one ``--set`` item.
+
+    Parameters
+    ----------
+    flag : str
+        The option (``--pitch``).
+    sets : str
+        The override it stands for: a key that takes the option's value
+        (``controllers.pitch.algorithm``); with no ``choices`` the option is a switch
+        and ``sets`` is the whole item (``controllers.observer.enabled=false``).
+    help : str
+        Shown by ``--help``.
+    choices : tuple of str
+        The values the option takes (empty: a switch).
+    """
+
+    flag: str
+    sets: str
+    help: str
+    choices: Tuple[str, ...] = ()
+
+    @property
+    def dest(self) -> str:
+        return "opt_" + self.flag.lstrip("-").replace("-", "_")
+
+    def item(self, value: Any) -> Optional[str]:
+        """The ``--set`` item for the parsed ``value`` (None: the option was not given)."""
+        if not value:
+            return None
+        return self.sets if not self.choices else f"{self.sets}={value}"
+
+
+@dataclass(frozen=True)
 class Study:
     """What one chapter adds to the generic commands (see the module docstring)."""
 
@@ -80,6 +114,19 @@ class Study:
     headline: Callable[[Mapping[str, Any]], str] = lambda m: ""
     #: ``bench(out_dir, graph_seconds) -> dict`` rows printed by ``windftc bench``
     bench: Optional[Callable[..., Dict[str, Any]]] = None
+    #: command-line shorthands of ``windftc sim/run`` (each one ``--set`` item)
+    options: Tuple[Option, ...] = ()
+    #: ``label(run) -> str``: a run's label in ``windftc report --compare`` (None: its id)
+    label: Optional[Callable[[Any], str]] = None
+
+
+def study_options() -> Dict[str, Option]:
+    """Every registered study's command-line shorthands by flag (first study wins a clash)."""
+    out: Dict[str, Option] = {}
+    for st in studies().values():
+        for o in st.options:
+            out.setdefault(o.flag, o)
+    return out
 
 
 def studies() -> Dict[str, Study]:
@@ -180,5 +227,5 @@ def plain(x):
         return str(x)
 
 
-__all__ = ["Study", "Tunable", "studies", "study_for", "tunable_of", "scenario_section", "study_of_run", "study_of_scenario",
+__all__ = ["Study", "Tunable", "Option", "study_options", "studies", "study_for", "tunable_of", "scenario_section", "study_of_run", "study_of_scenario",
            "params_snapshot", "block_overrides", "effective_params", "plain", "GROUP"]

@@ -554,7 +554,9 @@ def apply_text_overrides(scenario: Scenario, items: Sequence[str]) -> Scenario:
             fid, _, fld = key.partition(".")
             fid = fid.upper()
             if fid not in FAULT_IDS:
-                raise ValueError(f"override {item!r}: unknown fault id {fid!r}")
+                raise ValueError(f"override {item!r}: {key.partition('.')[0]!r} is neither a block of "
+                                 f"diagram {scenario.diagram} ({', '.join(_block_names(scenario))}) "
+                                 f"nor a fault id ({', '.join(FAULT_IDS)})")
             if fld == "kind":
                 fp.setdefault(fid, {})["kind"] = val
             elif fld == "target":

@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Dict, Mapping, Optional
 
+from windftc_interfaces.config import ConfigError
 from windftc_interfaces.paths import config_path
 
 from .params import TurbineParams
@@ -24,7 +25,10 @@ def resolve_turbine_file(name: str, base_dir: Optional[Path] = None) -> Path:
 def _load(turbine: str, wind: Mapping[str, Any], scenario_file: Optional[str]):
     base = Path(scenario_file).parent if scenario_file else None
     params = TurbineParams.load(resolve_turbine_file(turbine, base))
-    wind_field = WindField.from_spec(wind, params, file=scenario_file, base_dir=base)
+    try:
+        wind_field = WindField.from_spec(wind, params, file=scenario_file, base_dir=base)
+    except ConfigError as exc:  # the key as the scenario file spells it
+        raise ConfigError(exc.file, f"wind.{exc.key}", exc.problem) from None
     return params, wind_field
 
 

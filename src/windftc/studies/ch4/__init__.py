@@ -11,7 +11,7 @@ import math
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
-from windftc.study import Study, Tunable, effective_params, plain
+from windftc.study import Option, Study, Tunable, effective_params, plain
 from windftc.summary import Table, controllers_text, fmt, scenario_table, write_page
 
 from .metrics import SEED_PG_ERR_L2, compute_metrics, seed_reference
@@ -208,11 +208,26 @@ def headline(m: Mapping[str, Any]) -> str:
             f"{fmt(m.get('omega_g_rms_err'), '.3f') if m.get('omega_g_rms_err') is not None else 'n/a (never in region III)'} rad/s   energy = {fmt(m.get('energy_MWh'), '.3f')} MWh")
 
 
+def _options() -> Tuple[Option, ...]:
+    from windftc_control.schemas import LAW_PARAMS
+
+    return (Option("--pitch", "controllers.pitch.algorithm", "pitch law of a chapter-4 scenario "
+                   "(controllers.pitch.algorithm)", tuple(LAW_PARAMS)),
+            Option("--no-observer", "controllers.observer.enabled=false",
+                   "chapter 4: controllers read sensor 1 directly (no FDI)"))
+
+
+def label(run) -> str:
+    """A run's label in a comparison: its pitch law."""
+    return (run.meta.get("controllers", {}).get("pitch", {}).get("algorithm")
+            or (run.scenario or {}).get("controllers", {}).get("pitch", {}).get("algorithm") or run.run_id)
+
+
 STUDY = Study(
     name="ch4", diagrams=("ch4", "ch4_ftc"), report_topics=REPORT_TOPICS,
     metrics=compute_metrics, report=report, compare=compare, params_snapshot=params_snapshot,
     compare_keys=("pg_err_l2", "omega_g_rms_err", "energy_MWh"),
     tunables={"pitch": _pitch_tunable()},
     objective=run_objective,
-    headline=headline,
+    headline=headline, options=_options(), label=label,
 )

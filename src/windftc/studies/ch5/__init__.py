@@ -5,7 +5,9 @@ DWPFA tuning in :mod:`.tune`.
 """
 from __future__ import annotations
 
-from windftc.study import Study, Tunable
+from windftc_control.region2 import ALGORITHMS
+
+from windftc.study import Option, Study, Tunable
 from windftc.summary import fmt
 
 from .bench import ch5_bench
@@ -28,4 +30,7 @@ STUDY = Study(
     metrics=compute_metrics_ch5, report=report_ch5, compare=compare_ch5,
     params_snapshot=params_snapshot, compare_keys=COMPARE_KEYS, headline=headline, bench=ch5_bench,
     tunables={"torque": TORQUE}, objective=run_objective,
+    options=(Option("--torque", f"{TORQUE.scenario_key}.{TORQUE.selection}", "region-II torque law "
+                    f"of a chapter-5 scenario ({TORQUE.scenario_key}.{TORQUE.selection})",
+                    ALGORITHMS),),
 )
