@@ -61,8 +61,10 @@ def _diagram_and_parameters() -> list:
                 " Rows are in evaluation order; the plant's update inputs close the loop.", "",
                 d.markdown()]
     out += ["", "## The block node", "",
-            "Every executable above is the one generic node `windftc_interfaces.blocknode.BlockNode`"
-            " (`main = block_main(\"<diagram>\", \"<block>\")`). Its ROS parameters are the block's"
+            "Every executable above but the plant is the one generic node"
+            " `windftc_interfaces.blocknode.BlockNode` (`main = block_main(\"<diagram>\", \"<block>\")`);"
+            " the plant node, which steps the run and owns `/clock`, builds its block through the"
+            " same parameter path (`windftc_interfaces.blockparams.BlockParameters`). Its ROS parameters are the block's"
             " schema (below), each under one name, plus the block's *selections* (the law,"
             " `algorithm`; an observer or controller `kind`) as read-only strings, and the node"
             " parameters `scenario`, `expect_subscribers`, `max_catch_up`, `exit_on_done`,"
@@ -82,6 +84,18 @@ def _diagram_and_parameters() -> list:
                           ("pitch law `fopid`", FOPID_PARAMS), ("pitch law `em_fopid`", EM_FOPID_PARAMS),
                           ("torque_controller", TORQUE_PARAMS), ("sensor_observer", OBSERVER_PARAMS)):
         out += ["", f"### {title}", "", schema.markdown()]
+    from windftc_interfaces.config import fields_markdown
+    from windftc_interfaces.scenario import _CURRENT_FAULT_SCHEMA, _FAULT_SCHEMA, _TOP_SCHEMA
+    from windftc_plant.wind import WIND_SCHEMA
+
+    out += ["", "## Scenario file", "",
+            "Generated from the scenario schema (`windftc_interfaces.scenario`): what a scenario"
+            " YAML may say, with the unit of each number. `blocks: {<block>: {<param>: value}}`"
+            " sets any block parameter above by name (file units); `controllers:` is validated by"
+            " the diagram's controller factories.", "", fields_markdown(_TOP_SCHEMA),
+            "", "### `wind:` (chapter 4 turbine)", "", fields_markdown(WIND_SCHEMA, "wind."),
+            "", "### `faults:` entries", "", fields_markdown(_FAULT_SCHEMA),
+            "", "### `current_faults:` entries (chapter 6, F3)", "", fields_markdown(_CURRENT_FAULT_SCHEMA)]
     return out
 
 

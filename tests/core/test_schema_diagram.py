@@ -103,3 +103,17 @@ def test_params_snapshot_records_the_effective_node_parameters():
     assert eff["torque_controller"]["dtd_gain"] == 100.0
     # the injector's nominal actuator values come from the turbine file
     assert eff["fault_injector"]["omega_n0"] == p["turbine"]["omega_n"]
+
+
+def test_file_field_carries_its_unit_into_errors_and_docs():
+    """A Field's unit is data: the range error names it and the generated table shows it."""
+    import pytest
+
+    from windftc_interfaces.config import ConfigError, fields_markdown, validate
+    from windftc_plant.wind import WIND_SCHEMA
+
+    with pytest.raises(ConfigError, match=r"constant: 100 outside \[0, 60\] m/s"):
+        validate({"constant": 100.0}, WIND_SCHEMA, "w.yaml")
+    table = fields_markdown(WIND_SCHEMA, "wind.")
+    row = next(r for r in table.splitlines() if r.startswith("| `wind.model.length_scale`"))
+    assert row.split("|")[3].strip() == "m"

@@ -33,7 +33,9 @@ class Field:
 
     ``kind`` is ``float``, ``int``, ``str``, ``bool``, ``list`` (of floats, see
     ``length``), ``dict`` (nested ``schema``) or ``items`` (list of dicts with
-    ``schema``).
+    ``schema``).  ``unit`` is the unit the file is written in (``s``, ``m/s``;
+    empty for dimensionless or non-numeric keys): data, so error messages and
+    the generated docs can show it.
     """
 
     kind: str = "float"
@@ -46,6 +48,29 @@ class Field:
     schema: Optional[Mapping[str, "Field"]] = None
     check: Optional[Callable[[Any], Optional[str]]] = None
     doc: str = ""
+    unit: str = ""
+
+
+def fields_markdown(schema: Mapping[str, Field], prefix: str = "") -> str:
+    """A Markdown table of a file schema: key, kind, unit, range or choices, default, meaning."""
+    rows = ["| key | kind | unit | range / choices | default | meaning |", "|---|---|---|---|---|---|"]
+
+    def walk(fields: Mapping[str, Field], pre: str) -> None:
+        for key, f in fields.items():
+            if f.choices:
+                rng = ", ".join(f"`{c}`" for c in f.choices)
+            elif f.kind in ("float", "int") and (math.isfinite(f.low) or math.isfinite(f.high)):
+                rng = f"[{f.low:g}, {f.high:g}]"
+            else:
+                rng = ""
+            need = "required" if f.required else ("" if f.default is None else f"`{f.default}`")
+            doc = f.doc.replace("|", "\\|")
+            rows.append(f"| `{pre}{key}` | {f.kind} | {f.unit} | {rng} | {need} | {doc} |")
+            if f.schema and f.kind == "dict":
+                walk(f.schema, f"{pre}{key}.")
+
+    walk(schema, prefix)
+    return "\n".join(rows)
 
 
 def load_yaml(path: str | Path) -> Any:
@@ -70,7 +95,8 @@ def _number(v: Any, key: str, f: Field, file) -> float:
     if not math.isfinite(x):
         raise ConfigError(file, key, f"must be finite, got {v!r}")
     if x < f.low or x > f.high:
-        raise ConfigError(file, key, f"{x:g} outside [{f.low:g}, {f.high:g}]")
+        raise ConfigError(file, key, f"{x:g} outside [{f.low:g}, {f.high:g}]"
+                          + (f" {f.unit}" if f.unit else ""))
     if f.kind == "int":
         if int(x) != x:
             raise ConfigError(file, key, f"expected an integer, got {v!r}")

@@ -73,8 +73,8 @@ def _positive(x: float) -> Optional[str]:
 _TOP_SCHEMA: Dict[str, Field] = {
     "name": Field("str", doc="scenario name (used for run ids)"),
     "description": Field("str", required=False, default="", doc="free text"),
-    "duration": Field("float", check=_positive, doc="simulated time [s]"),
-    "dt": Field("float", required=False, default=CONTROL_DT, check=_positive, doc="sample time [s]"),
+    "duration": Field("float", check=_positive, doc="simulated time", unit="s"),
+    "dt": Field("float", required=False, default=CONTROL_DT, check=_positive, doc="sample time", unit="s"),
     "seed": Field("int", low=0, doc="root seed of every random stream of the run"),
     "turbine": Field("str", required=False, default=DEFAULT_TURBINE, doc="turbine parameter file"),
     "diagram": Field("str", required=False, default="ch4",
@@ -90,8 +90,8 @@ _CURRENT_FAULT_SCHEMA: Dict[str, Field] = {
     "kind": Field("str", choices=("bias", "gain", "stuck", "loss"),
                   doc="y = i + value | value * i | value | 0"),
     "value": Field("float", required=False, default=0.0, doc="bias/stuck [A], gain [1]"),
-    "start": Field("float", low=0.0, doc="onset [s]"),
-    "end": Field("float", low=0.0, doc="end [s], exclusive"),
+    "start": Field("float", low=0.0, doc="onset", unit="s"),
+    "end": Field("float", low=0.0, doc="end, exclusive", unit="s"),
     "note": Field("str", required=False, default="", doc="free text"),
 }
 
@@ -103,11 +103,11 @@ _FAULT_SCHEMA: Dict[str, Field] = {
                                                 "drivetrain_efficiency: the faulty eta_dt"),
     "gain": Field("float", required=False, doc="sensor_gain: gain factor"),
     "severity": Field("float", required=False, doc="pitch: indicator f in [0,1]; friction: +x"),
-    "start": Field("float", low=0.0, doc="onset [s]"),
-    "end": Field("float", low=0.0, doc="end [s], exclusive"),
-    "ramp": Field("float", required=False, default=0.0, low=0.0, doc="linear onset [s]"),
-    "ramp_out": Field("float", required=False, default=0.0, low=0.0, doc="linear fade ending at end [s]"),
-    "omega_nf": Field("float", required=False, low=1e-3, doc="pitch: faulty natural frequency [rad/s]"),
+    "start": Field("float", low=0.0, doc="onset", unit="s"),
+    "end": Field("float", low=0.0, doc="end, exclusive", unit="s"),
+    "ramp": Field("float", required=False, default=0.0, low=0.0, doc="linear onset", unit="s"),
+    "ramp_out": Field("float", required=False, default=0.0, low=0.0, doc="linear fade ending at end", unit="s"),
+    "omega_nf": Field("float", required=False, low=1e-3, doc="pitch: faulty natural frequency", unit="rad/s"),
     "zeta_f": Field("float", required=False, low=1e-3, doc="pitch: faulty damping ratio"),
     "note": Field("str", required=False, default="", doc="free text, e.g. source of the entry"),
 }

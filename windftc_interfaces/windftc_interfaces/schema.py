@@ -102,8 +102,8 @@ class Param:
     def field(self, required: bool = False) -> Field:
         """The :class:`~windftc_interfaces.config.Field` validating this key in a file."""
         return Field(self.kind, required=required, default=None if required else self.default,
-                     low=self.low, high=self.high, choices=self.choices,
-                     doc=f"{self.doc} [{self.shown_unit}]")
+                     low=self.low, high=self.high, choices=self.choices, doc=self.doc,
+                     unit=self.shown_unit if self.kind in ("float", "int") else "")
 
     def check(self, value: Any) -> Optional[str]:
         """``None`` if ``value`` (file units) is acceptable, else the reason (names the range)."""

@@ -374,20 +374,24 @@ def hub_values(hub, times) -> np.ndarray:
 # ============================================================ the wind field
 
 MODEL_SCHEMA = {
-    "mean": Field("float", low=0.0, high=60.0, doc="slow mean wind v_m [m/s]"),
-    "turbulence_intensity": Field("float", required=False, default=0.1, low=0.0, high=1.0),
-    "length_scale": Field("float", required=False, default=340.2, low=1.0),
-    "seed": Field("int", required=False, default=0, low=0),
-    "dt": Field("float", required=False, default=0.1, low=1e-3, high=10.0),
+    "mean": Field("float", low=0.0, high=60.0, doc="slow mean wind v_m", unit="m/s"),
+    "turbulence_intensity": Field("float", required=False, default=0.1, low=0.0, high=1.0,
+                                  doc="turbulence intensity sigma_v / v_m"),
+    "length_scale": Field("float", required=False, default=340.2, low=1.0, unit="m",
+                          doc="integral length scale L (IEC 61400-1 Kaimal), T = L / v_m"),
+    "seed": Field("int", required=False, default=0, low=0, doc="seed of the turbulence stream"),
+    "dt": Field("float", required=False, default=0.1, low=1e-3, high=10.0, unit="s",
+                doc="sample time of the generated hub wind"),
 }
 
 WIND_SCHEMA = {
     "profile": Field("str", required=False, doc="CSV file of t,v_hub (shipped name or path)"),
-    "constant": Field("float", required=False, low=0.0, high=60.0, doc="constant hub wind [m/s]"),
+    "constant": Field("float", required=False, low=0.0, high=60.0, doc="constant hub wind", unit="m/s"),
     "model": Field("dict", required=False, schema=MODEL_SCHEMA, doc="seeded stochastic wind"),
     "shear_tower_shadow": Field("bool", required=False, default=True,
                                 doc="add v_ws + v_ts of eq. GrindEQ__4-27_"),
-    "shear_exponent": Field("float", required=False, default=0.2, low=0.0, high=1.0),
+    "shear_exponent": Field("float", required=False, default=0.2, low=0.0, high=1.0,
+                            doc="wind shear power-law exponent alpha, eq. GrindEQ__4-27_"),
 }
 
 #: Rotor geometry used when no turbine parameters are given (benchmark yaml values).
