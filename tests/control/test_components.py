@@ -46,10 +46,11 @@ def test_gain_range_is_one_param_for_yaml_scenario_ros_and_tune(law, tmp_path):
     assert (kp.low, kp.high, kp.file_unit, kp.scale) == (-500.0, 500.0, "deg/(rad/s)", DEG)
     # 1. pitch_controller.yaml presets
     text = default_config_path().read_text()
-    old = {"pi": "kp: 4.0", "fopid": "kp: 8.2", "em_fopid": "kp: 5.5"}[law]
+    preset = {k: LAW_PARAMS[law][k].default for k in LAW_GAINS[law]}
     for value, ok in ((600.0, False), (400.0, True)):
         f = tmp_path / f"pitch_{value:g}.yaml"
-        f.write_text(text.replace(old, f"kp: {value}", 1))
+        body = ", ".join(f"{k}: {value if k == 'kp' else v}" for k, v in preset.items())
+        f.write_text(text.replace("presets: {}", f"presets: {{{law}: {{{body}}}}}", 1))
         if ok:
             assert load_pitch_params(f, law)["gains"]["kp"] == pytest.approx(value * DEG)
         else:
@@ -218,3 +219,17 @@ def test_live_gain_and_read_only_order():
     with pytest.raises(ValueError, match="read-only"):
         c.set_param("delta", 0.5)
     assert math.isclose(c.gains["kp"], 10 * DEG)
+
+
+def test_shipped_pitch_file_gives_table_4_5_from_the_schema():
+    """The shipped file restates no gain: every law loads the schema defaults (Table 4-5)."""
+    import yaml
+
+    assert yaml.safe_load(default_config_path().read_text())["presets"] == {}
+    for law in LAW_PARAMS:
+        got = load_pitch_params(None, law)["gains"]
+        want = LAW_PARAMS[law].to_si({k: LAW_PARAMS[law][k].default for k in LAW_GAINS[law]})
+        assert got == want
+    # Table 4-5 (seed l.2256) as printed, in deg of pitch per rad/s
+    assert load_pitch_params(None, "pi")["gains"]["kp"] == pytest.approx(math.radians(4.0))
+    assert load_pitch_params(None, "em_fopid")["gains"]["upsilon"] == 4

@@ -141,6 +141,11 @@ def test_fractional_laws_are_registered_lazily():
         PitchController("pid")
 
 
+#: A file that gives every preset (as `windftc tune` writes them), Table 4-5's values.
+PRESETS = ("presets:\n  pi: {kp: 4.0, ki: 1.0}\n  fopid: {kp: 8.2, ki: 3.0, delta: 0.7, kd: 2.0, mu: 0.5}\n"
+           "  em_fopid: {kp: 5.5, ki: 2.1, delta: 0.8, kd: 1.8, mu: 0.45, gamma: 0.7, upsilon: 4}\n")
+
+
 @pytest.mark.parametrize("old,new,key", [
     ("kp: 4.0", "kp: 600.0", "presets.pi.kp"),
     ("delta: 0.7", "delta: 2.5", "presets.fopid.delta"),
@@ -149,7 +154,11 @@ def test_fractional_laws_are_registered_lazily():
     ("ki: 1.0", "kii: 1.0", "presets.pi.kii"),
 ])
 def test_bad_config_names_file_and_key(tmp_path, old, new, key):
-    text = default_config_path().read_text()
+    text = default_config_path().read_text().replace("presets: {}\n", PRESETS)
+    good = tmp_path / "good.yaml"
+    good.write_text(text)
+    for preset in ("pi", "fopid", "em_fopid"):  # the presets restate the schema defaults
+        assert load_pitch_params(good, preset) == load_pitch_params(None, preset)
     assert old in text
     bad = tmp_path / "pitch.yaml"
     bad.write_text(text.replace(old, new, 1))

@@ -11,21 +11,8 @@ dt: 0.01                 # s, sample time at which the gains hold
 # Remark 4-2), their one home; a value here would override them for this controller.
 beta_fine_deg: 0.0       # region II parking pitch (Cp max of Equation_4_ at beta = 0)
 gain_unit: deg          # must be deg: the schema's file unit of kp/ki/kd
-presets:
-  pi:                    # conventional PI, Odgaard et al. 2013
-    kp: 4.0
-    ki: 1.0
-  fopid:                 # DWPFA-FOPID
-    kp: 8.2
-    ki: 3.0
-    delta: 0.7
-    kd: 2.0
-    mu: 0.5
-  em_fopid:              # DWPFA-EM-FOPID, eq. GrindEQ__4-25_
-    kp: 5.5
-    ki: 2.1
-    delta: 0.8
-    kd: 1.8
-    mu: 0.45
-    gamma: 0.7
-    upsilon: 4
+# presets: per-law gains {pi: {kp, ki}, fopid: {..}, em_fopid: {..}}. None here: each law
+# runs with Table 4-5 (l.2256), whose one home is the schema defaults in
+# windftc_control/schemas.py (pi 4.0/1.0, Odgaard et al. 2013; DWPFA-FOPID; DWPFA-EM-FOPID,
+# eq. GrindEQ__4-25_). A preset given here wins; `windftc tune` writes one.
+presets: {}

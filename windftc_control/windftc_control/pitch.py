@@ -56,7 +56,7 @@ from windftc_interfaces.component import Component
 from windftc_interfaces.config import ConfigError, Field, load_validated
 from windftc_interfaces.contract import DEG, ESTIMATE_CHANNELS
 
-from .schemas import LAW_PARAMS, PITCH_ENVELOPE, PITCH_TURBINE_FACTS, law_fields, required_fields
+from .schemas import LAW_GAINS, LAW_PARAMS, PITCH_ENVELOPE, PITCH_TURBINE_FACTS, law_fields, required_fields
 
 #: Index of the generator speed estimate in ``ESTIMATE_CHANNELS``.
 _I_OMEGA_G = [c.name for c in ESTIMATE_CHANNELS].index("omega_g")
@@ -454,10 +454,12 @@ PITCH_SCHEMA: Dict[str, Field] = {
     "gain_unit": Field(kind="str", required=False, default="deg", choices=("deg",),
                        doc="unit of kp/ki/kd in this file: deg of pitch per rad/s of generator "
                            "speed error (the schema's file_unit)"),
-    "presets": Field(kind="dict", schema={
+    # optional: a law without a preset runs with its schema defaults, Table 4-5 (l.2256),
+    # whose one home is windftc_control.schemas; a preset here (windftc tune writes one) wins
+    "presets": Field(kind="dict", required=False, default={}, schema={
         name: Field(kind="dict", required=False, schema=law_fields(name, required=True))
         for name in LAW_PARAMS
-    }),
+    }, doc="per-law gains overriding Table 4-5"),
 }
 
 
@@ -479,13 +481,17 @@ def load_pitch_file(path: str | Path | None = None) -> Dict[str, Any]:
 
 
 def file_preset(cfg: Mapping[str, Any], preset: str) -> Dict[str, Any]:
-    """One preset of a validated file (file units, given keys only)."""
+    """One preset of a validated file (file units, given keys only).
+
+    A law the file gives no preset for runs with its schema defaults: the gains of
+    Table 4-5 (l.2256), said once in :mod:`windftc_control.schemas`.
+    """
     path = cfg.get("_path")
     if preset not in LAW_PARAMS:
         raise ConfigError(path, f"presets.{preset}", f"unknown preset (known: {', '.join(LAW_PARAMS)})")
-    raw = cfg["presets"][preset]
+    raw = (cfg.get("presets") or {}).get(preset)
     if raw is None:
-        raise ConfigError(path, f"presets.{preset}", "preset not defined in this file")
+        return {k: LAW_PARAMS[preset][k].default for k in LAW_GAINS[preset]}
     return {k: v for k, v in raw.items() if v is not None}
 
 

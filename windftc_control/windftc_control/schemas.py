@@ -92,9 +92,8 @@ LAW_PARAMS: Mapping[str, ParamSchema] = {"pi": PI_PARAMS, "fopid": FOPID_PARAMS,
 LAW_GAINS: Mapping[str, Tuple[str, ...]] = {
     "pi": ("kp", "ki"), "fopid": ("kp", "ki", "delta", "kd", "mu"),
     "em_fopid": ("kp", "ki", "delta", "kd", "mu", "gamma", "upsilon")}
-#: Keys a preset in pitch_controller.yaml must give.
-_REQUIRED = {"pi": ("kp", "ki"), "fopid": ("kp", "ki", "delta", "kd", "mu"),
-             "em_fopid": ("kp", "ki", "delta", "kd", "mu", "gamma", "upsilon")}
+#: Keys a preset in pitch_controller.yaml must give (a preset gives all of a law's gains).
+_REQUIRED = LAW_GAINS
 
 #: Envelope of the collective pitch controller (Remark 4-2, Table 4-4).
 PITCH_ENVELOPE = ParamSchema([

@@ -36,8 +36,7 @@ import yaml
 from windftc_control.schemas import LAW_GAINS, LAW_PARAMS
 
 #: The tuned gains of each pitch law (``upsilon``, an integer memory length, is not searched).
-KEYS = {"pi": ("kp", "ki"), "fopid": ("kp", "ki", "delta", "kd", "mu"),
-        "em_fopid": ("kp", "ki", "delta", "kd", "mu", "gamma")}
+KEYS = {law: tuple(k for k in keys if k != "upsilon") for law, keys in LAW_GAINS.items()}
 #: Table 4-5 (seed l.2256): the schema defaults of each law's gains, their one home
 #: (:mod:`windftc_control.schemas`).
 SEED_TABLE_4_5 = {law: {k: LAW_PARAMS[law][k].default for k in keys if k != "upsilon"}
