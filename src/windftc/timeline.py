@@ -11,6 +11,30 @@ from pathlib import Path
 from typing import Dict, List
 
 
+def last_diagnostics(bagdir: str | Path) -> Dict[str, Dict[str, str]]:
+    """The last ``/diagnostics`` key/values each node published in a run (``{node: {key: value}}``).
+
+    The plant publishes its final counters (retransmits, waits for the recorder, missed
+    periods) just before ``done``, so they are in the bag.
+    """
+    from rosbags.typesys import Stores, get_typestore
+
+    from .bag import iter_raw
+
+    ts = get_typestore(Stores.ROS2_KILTED)
+    out: Dict[str, Dict[str, str]] = {}
+    for topic, msg_type, _, data in iter_raw(bagdir, []):
+        if topic != "/diagnostics":
+            continue
+        try:
+            status = ts.deserialize_cdr(data, msg_type).status
+        except Exception:  # a corrupt message inside an intact chunk
+            continue
+        for st in status:
+            out[st.name] = {v.key: v.value for v in st.values}
+    return out
+
+
 def parameter_changes(bagdir: str | Path) -> List[Dict[str, object]]:
     """``[{t, node, change}, ...]`` in bag order, one entry per accepted change."""
     from rosbags.typesys import Stores, get_typestore

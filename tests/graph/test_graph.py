@@ -258,7 +258,8 @@ def test_recorder_back_pressure_keeps_every_sample(tmp_path):
                            "--run-id", "bp", "--node-param", "plant:max_lead_steps:=5"],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout + proc.stderr  # exit 1 if any topic is short
-    log = (tmp_path / "bp" / "logs" / "plant.log").read_text()
-    waits = int(log.split(" waits for the recorder")[0].rsplit(",", 1)[1])
-    assert waits > 0
+    from windftc.timeline import last_diagnostics
+
+    plant = next(v for k, v in last_diagnostics(tmp_path / "bp").items() if k.endswith("plant"))
+    assert int(plant["step"]) == 500 and int(plant["throttled by recorder"]) > 0, plant
     assert len(read_run(tmp_path / "bp").signals["cmd_torque"]) == 501

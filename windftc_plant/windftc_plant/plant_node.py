@@ -294,6 +294,7 @@ class PlantNode(WindftcNode):
 
     def _finish(self) -> None:
         self.done = True
+        self.publish_diagnostics()  # the final counters reach the recorder before 'done'
         self.status.publish(string_msg(f"done {self.n_steps}"))
         lat = self.latency_summary()
         self.get_logger().info(f"done: {self.n_steps} steps, {self.retransmits} retransmits, "
