@@ -65,7 +65,6 @@ def test_codec_round_trip_and_rosbags_agree(key):
 
 
 def test_codec_matches_rclpy_serialization():
-    rclpy = pytest.importorskip("rclpy")  # noqa: F841
     from rclpy.serialization import deserialize_message, serialize_message
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState

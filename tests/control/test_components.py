@@ -74,7 +74,7 @@ def test_gain_range_is_one_param_for_yaml_scenario_ros_and_tune(law, tmp_path):
 
 
 def test_ros_descriptors_and_declare_come_from_the_schema():
-    rclpy = pytest.importorskip("rclpy")
+    import rclpy
     from rclpy.parameter import Parameter
 
     from windftc_interfaces.rosio import declare_schema, descriptor

@@ -6,7 +6,6 @@ from __future__ import annotations
 import pytest
 
 pytestmark = pytest.mark.ros
-rclpy = pytest.importorskip("rclpy")
 
 from windftc_interfaces import cdr  # noqa: E402
 from windftc_interfaces.contract import TOPICS, layout  # noqa: E402

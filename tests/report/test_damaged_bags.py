@@ -13,7 +13,7 @@ import pytest
 from windftc_interfaces import cdr
 from windftc_interfaces.contract import TOPICS
 
-bag = pytest.importorskip("windftc.bag")
+from windftc import bag  # noqa: E402
 N = 3000  # 30 s at 100 Hz: several 64 KiB chunks
 
 

@@ -18,7 +18,7 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 
-websockets = pytest.importorskip("websockets")
+import websockets  # noqa: E402
 REPO = Path(__file__).resolve().parents[2]
 SCENARIO = REPO / "tests" / "scenarios" / "graph_60s.yaml"
 

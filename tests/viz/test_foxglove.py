@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 pytestmark = pytest.mark.ros
-websockets = pytest.importorskip("websockets")
+import websockets  # noqa: E402
 
 from windftc_interfaces import cdr  # noqa: E402
 from windftc_interfaces.contract import TOPICS  # noqa: E402
