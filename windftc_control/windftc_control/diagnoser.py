@@ -5,8 +5,10 @@ Where the observer uses hardware redundancy (F1-F4), the diagnoser uses the
 models of the benchmark turbine:
 
 Pitch actuators (F5, F6), eq. ``GrindEQ__4-6_``
-    For every blade a *bank* of second-order pitch models (the same saturated
-    RK4 the plant integrates, :func:`windftc_plant.pitch.pitch_rk4`) is driven
+    For every blade a *bank* of second-order pitch models (the same step the
+    plant integrates, :func:`windftc_plant.pitch.pitch_step`: exact ZOH where no
+    limit is active, saturated RK4 otherwise; the transition matrices are cached
+    per member in the state, ``D_ZOH``, shared by the three blades) is driven
     by the pitch reference that was applied: the nominal model
     (omega_n0, zeta0) and ``n_grid`` points along each faulty segment of eq.
     ``GrindEQ__4-FF1_`` towards the Table ``tab:4-FF2`` end points (low
@@ -102,7 +104,7 @@ from windftc_interfaces.contract import DEG, SENSOR_CHANNELS, TOPICS
 from windftc_interfaces.schema import Param, ParamSchema
 from windftc_plant.aero import rotor_torque, torque_constant
 from windftc_plant.converter import converter_decay, converter_step
-from windftc_plant.pitch import pitch_coefficients, pitch_rk4, pitch_switch
+from windftc_plant.pitch import N_ZOH, pitch_step, pitch_switch
 
 from .schemas import required_fields
 
@@ -250,7 +252,8 @@ D_LA = D_LC + 3 * MAX_MODELS      # LLR accumulated since the blade's flag rose 
 D_GB = D_LA + 3 * MAX_MODELS      # reverse CUSUM per blade (end of the fault)
 D_DF = D_GB + 3                   # EWMA of the pair difference beta_i,m1 - beta_i,m2 per blade
 D_MODE = D_DF + 3                 # measurement used last sample per blade: 0 none, 1 mean, 2 one sensor
-N_DSTATE = D_MODE + 3
+D_ZOH = D_MODE + 3                # exact-step cache of member m (N_ZOH slots), all blades; m = 0 also the reference model
+N_DSTATE = D_ZOH + MAX_MODELS * N_ZOH
 
 
 @njit(cache=True)
@@ -323,17 +326,19 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
         state[D_INIT] = 1.0
     else:
         # ---- models from t_{k-1} to t_k with the references applied over that step
-        for i in range(3):
-            for m in range(n_models):
-                wn, ze = _model_point(params, m)
-                w2, c = pitch_coefficients(wn, ze)
+        for m in range(n_models):
+            wn, ze = _model_point(params, m)
+            oz = D_ZOH + m * N_ZOH
+            for i in range(3):
                 o = D_MOD + 2 * (i * MAX_MODELS + m)
-                r = pitch_rk4(state[o], state[o + 1], state[D_UAPP + i], dt, w2, c, rate, lo, hi)
+                r = pitch_step(state[o], state[o + 1], state[D_UAPP + i], dt, wn, ze, rate, lo, hi,
+                               state, oz)
                 state[o] = r[0]
                 state[o + 1] = r[1]
-            w2, c = pitch_coefficients(params[P_W0], params[P_Z0])
+        for i in range(3):
             o = D_REF + 2 * i
-            r = pitch_rk4(state[o], state[o + 1], state[D_UCTL + i], dt, w2, c, rate, lo, hi)
+            r = pitch_step(state[o], state[o + 1], state[D_UCTL + i], dt, params[P_W0], params[P_Z0],
+                           rate, lo, hi, state, D_ZOH)
             state[o] = r[0]
             state[o + 1] = r[1]
         state[D_TMOD] = converter_step(state[D_TMOD], state[D_TQAPP], e_half, e_full)[1]

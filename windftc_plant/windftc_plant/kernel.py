@@ -10,7 +10,7 @@ The turbine is four NumPy arrays plus its parameter vector (see
     shear   float64[2 + n_tab]       [1/step, F_0 .. F_n]: shear/tower-shadow factor table
 
 The kernels call the one compiled home of each equation (:func:`.aero.rotor_torque`,
-:func:`.pitch.pitch_rk4`, :func:`.converter.converter_step`,
+:func:`.pitch.pitch_step`, :func:`.converter.converter_step`,
 :func:`.drivetrain.drivetrain_derivatives`, :func:`.wind.factor_lookup`) that the
 stand-alone classes call too.  No ``fastmath``: a node and the in-process loop
 compute bit-identical numbers.  The step counter ``k`` (``state[S_K]``) indexes
@@ -38,7 +38,7 @@ from .aero import rotor_torque, torque_constant
 from .converter import converter_decay, converter_step
 from .drivetrain import drivetrain_derivatives
 from .params import TURBINE_SCHEMA
-from .pitch import pitch_coefficients, pitch_rk4, pitch_switch
+from .pitch import N_ZOH, pitch_step, pitch_switch
 from .wind import factor_lookup
 
 _TWO_PI = 2.0 * np.pi
@@ -63,7 +63,8 @@ S_CP = 23          #: power coefficient at the current state
 S_LAMBDA = 24      #: tip-speed ratio at the current state
 S_V_W = 25         #: effective wind v_w at the current state
 S_V_HUB = 26       #: hub wind at t_k
-N_STATE = 27
+S_ZOH = 27         #: exact-step caches of the three pitch actuators, 3 x N_ZOH slots (pitch.pitch_step)
+N_STATE = S_ZOH + 3 * N_ZOH
 #: plant_params channels: omega_n1..3, zeta1..3, friction_factor, tau_g_offset, eta_dt_factor
 N_PLANT_PARAMS = 9
 
@@ -122,7 +123,8 @@ def refresh(state, params, hub, shear):
 def advance(state, params, hub, shear, r1, r2, r3, tau_ref):
     """Integrate t_k -> t_k+1 with the pitch references ``r1..r3`` and ``tau_ref`` held.
 
-    One RK4 of the coupled system per substep: pitch (saturated RK4) and
+    One RK4 of the coupled system per substep: pitch (exact ZOH step where no
+    limit is active, else saturated RK4: :func:`.pitch.pitch_step`) and
     converter (exact exponential) give their values at the stage times, the
     drivetrain + azimuth RK4 uses them; the aerodynamics of the state
     reached is evaluated once and cached as the next step's first stage.
@@ -137,9 +139,9 @@ def advance(state, params, hub, shear, r1, r2, r3, tau_ref):
     hh = 0.5 * h
     h6 = h / 6.0
     lo, hi, rate = params[P_BETA_MIN], params[P_BETA_MAX], params[P_RATE]
-    w2a, ca = pitch_coefficients(state[S_OMEGA_N], state[S_ZETA])
-    w2b, cb = pitch_coefficients(state[S_OMEGA_N + 1], state[S_ZETA + 1])
-    w2c, cc = pitch_coefficients(state[S_OMEGA_N + 2], state[S_ZETA + 2])
+    wa, za = state[S_OMEGA_N], state[S_ZETA]
+    wb, zb = state[S_OMEGA_N + 1], state[S_ZETA + 1]
+    wc, zc = state[S_OMEGA_N + 2], state[S_ZETA + 2]
     e_half, e_full = converter_decay(params[P_ALPHA], h)
     f = state[S_FRICTION]
     off = state[S_TAU_OFFSET]
@@ -152,12 +154,12 @@ def advance(state, params, hub, shear, r1, r2, r3, tau_ref):
     kt = torque_constant(params[P_RHO], radius)
     c = params[P_C:P_C + 8]
     for j in range(n):
-        ba, va, a0, a1_, a2_, a3_ = pitch_rk4(state[S_BETA], state[S_BETA_DOT], r1, h, w2a, ca,
-                                              rate, lo, hi)
-        bb, vb, b0, b1_, b2_, b3_ = pitch_rk4(state[S_BETA + 1], state[S_BETA_DOT + 1], r2, h,
-                                              w2b, cb, rate, lo, hi)
-        bc, vc, c0, c1_, c2_, c3_ = pitch_rk4(state[S_BETA + 2], state[S_BETA_DOT + 2], r3, h,
-                                              w2c, cc, rate, lo, hi)
+        ba, va, a0, a1_, a2_, a3_ = pitch_step(state[S_BETA], state[S_BETA_DOT], r1, h, wa, za,
+                                               rate, lo, hi, state, S_ZOH)
+        bb, vb, b0, b1_, b2_, b3_ = pitch_step(state[S_BETA + 1], state[S_BETA_DOT + 1], r2, h,
+                                               wb, zb, rate, lo, hi, state, S_ZOH + N_ZOH)
+        bc, vc, c0, c1_, c2_, c3_ = pitch_step(state[S_BETA + 2], state[S_BETA_DOT + 2], r3, h,
+                                               wc, zc, rate, lo, hi, state, S_ZOH + 2 * N_ZOH)
         state[S_BETA], state[S_BETA_DOT] = ba, va
         state[S_BETA + 1], state[S_BETA_DOT + 1] = bb, vb
         state[S_BETA + 2], state[S_BETA_DOT + 2] = bc, vc

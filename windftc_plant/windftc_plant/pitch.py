@@ -6,14 +6,36 @@ realised as ``beta' = sat_r(beta_dot)``, ``beta_dot' = omega_n^2 (beta_r -
 beta) - 2 zeta omega_n beta_dot`` with the rate limit +-8 deg/s and the angle
 range -3..90 deg of Remark 4-2.
 
-Integration (compiled: :func:`pitch_rk4`, shared with the turbine kernel): classical RK4 over each step with the reference held (ZOH, as
-the controller issues it every 0.01 s).  The saturations are enforced so that
-the limits can never be exceeded, whatever the command:
+Integration (compiled: :func:`pitch_step`, shared with the turbine kernel and
+the diagnoser's model bank), the reference held over each step (ZOH, as the
+controller issues it every 0.01 s):
 
-* the angle derivative is the *rate-limited* velocity, so the RK4 angle
-  increment is a convex combination of limited rates, |d beta| <= r h;
-* after the step the velocity state is clipped to +-r (no wind-up) and the
-  angle to [beta_min, beta_max], with the outward velocity zeroed at a stop.
+* **exact step** where the linear model holds.  In error coordinates ``e =
+  beta - beta_r`` the held-input system is ``x' = A x``, ``A = [[0, 1],
+  [-omega_n^2, -2 zeta omega_n]]``, so the zero-order-hold discretisation is
+  exact: ``x(t + h) = Phi(h) x(t)``, ``Phi(t) = e^{-sigma t} [[C + sigma S, S],
+  [-omega_n^2 S, C - sigma S]]`` with ``sigma = zeta omega_n``, ``C =
+  cos(omega_d t)``, ``S = sin(omega_d t)/omega_d``, ``omega_d^2 = omega_n^2 (1 -
+  zeta^2)`` (cosh/sinh when overdamped, a Taylor series when ``|omega_d t|`` is
+  small: :func:`zoh_transition`).  ``Phi(h)`` and ``Phi(h/2)`` are computed
+  once per (omega_n, zeta, h) and kept in a cache of :data:`N_ZOH` floats
+  (recomputed when a fault changes omega_n or zeta).  The step is taken when no
+  limit is active at the start, the middle and the end of the step (|rate| <= r,
+  angle in range: the points where RK4 evaluates the saturations too);
+* **saturated RK4** (:func:`pitch_rk4`, the earlier method) otherwise, a step
+  with a limit active.  The saturations are enforced so that the limits can
+  never be exceeded, whatever the command:
+
+  - the angle derivative is the *rate-limited* velocity, so the RK4 angle
+    increment is a convex combination of limited rates, |d beta| <= r h;
+  - after the step the velocity state is clipped to +-r (no wind-up) and the
+    angle to [beta_min, beta_max], with the outward velocity zeroed at a stop.
+
+Below the limits RK4's local error at omega_n h = 0.11 (nominal 11.11 rad/s, h =
+0.01 s) is ~(omega_n h)^5/120 ~ 1e-7 of the error state; the exact step
+removes it (tests/plant/test_pitch_actuator.py measures both against the
+closed-form step response) and costs 4 multiply-adds per state instead of 4
+stage evaluations.
 
 Two realisations of a change of (omega_n, zeta) (faults F5/F6, turbine key
 ``pitch.realisation``), one compiled function :func:`pitch_switch`:
@@ -28,20 +50,20 @@ Two realisations of a change of (omega_n, zeta) (faults F5/F6, turbine key
   and ``beta_dot = w2 x1``, so the switch multiplies both by
   ``w2_new / w2_old``: the angle jumps by omega_f^2/omega_0^2 (0.266 for
   5.73 vs 11.11 rad/s) at the onset and back at the end.  Between changes
-  the two realisations are the same ODE.  The switch acts where the new
-  parameters are applied (the plant update from t_k), one sample after the
-  Simulink model's output would show it.
+  the two realisations are the same ODE and step by the same exact/RK4 rule
+  above.  The switch acts where the new parameters are applied (the plant
+  update from t_k), one sample after the Simulink model's output would show it.
 
-Below the limits the model is the linear 2nd-order system; omega_n h = 0.11
-at the nominal 11.11 rad/s and h = 0.01 s, so the RK4 error is ~1e-7.
-The four stage angles of each step are kept in :attr:`stage_beta` so that
-the drivetrain RK4 of the turbine sees the same pitch trajectory as one RK4
-of the whole coupled system would (the pitch does not depend on the rest).
+The stage angles of each step (at t, t + h/2, t + h/2, t + h: exact on an exact
+step, the RK4 stage angles on a saturated one) are kept in :attr:`stage_beta`
+so that the drivetrain RK4 of the turbine sees the pitch trajectory at its own
+stage times (the pitch does not depend on the rest).
 """
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 
@@ -52,7 +74,7 @@ TINY = 1e-300
 @njit(cache=True)
 def pitch_rk4(b0: float, v0: float, beta_ref: float, h: float, w2: float, c: float,
               r: float, lo: float, hi: float):
-    """One RK4 step of eq. ``GrindEQ__4-6_`` with rate/angle saturation (the compiled home).
+    """One RK4 step of eq. ``GrindEQ__4-6_`` with rate/angle saturation (steps with a limit active).
 
     ``w2 = omega_n^2``, ``c = 2 zeta omega_n``, ``r`` the rate limit, ``lo``/``hi``
     the angle limits.  Returns ``(beta, beta_dot, s1, s2, s3, s4)``: the new
@@ -118,6 +140,92 @@ def pitch_rk4(b0: float, v0: float, beta_ref: float, h: float, w2: float, c: flo
     return (b, v, b0, min(max(b2, lo), hi), min(max(b3, lo), hi), min(max(b4, lo), hi))
 
 
+#: Floats of one model's exact-step cache: the key (omega_n, zeta, h), then
+#: Phi(h) row-major (4) and Phi(h/2) row-major (4) of :func:`zoh_transition`.
+N_ZOH = 11
+
+
+@njit(cache=True)
+def zoh_transition(omega_n: float, zeta: float, t: float):
+    """``Phi(t) = e^{A t}`` of eq. ``GrindEQ__4-6_`` in error coordinates, row-major.
+
+    ``A = [[0, 1], [-omega_n^2, -2 zeta omega_n]]`` (state ``(beta - beta_r,
+    beta_dot)``, reference held).  With ``sigma = zeta omega_n`` and ``q =
+    omega_d^2 = omega_n^2 (1 - zeta^2)``: ``Phi = e^{-sigma t} (C I + S (A +
+    sigma I))``, ``C = cos(sqrt(q) t)``, ``S = sin(sqrt(q) t)/sqrt(q)`` (cosh and
+    sinh for q < 0, overdamped); both as their Taylor series in ``x = q t^2``
+    when ``|x| < 1e-3`` (near zeta = 1; truncation ~x^5/3.6e6 < 1e-21).
+    Returns ``(Phi11, Phi12, Phi21, Phi22)``.
+    """
+    s = zeta * omega_n
+    w2 = omega_n * omega_n
+    q = w2 * (1.0 - zeta) * (1.0 + zeta)
+    x = q * t * t
+    if abs(x) < 1e-3:
+        cc = 1.0 - x / 2.0 * (1.0 - x / 12.0 * (1.0 - x / 30.0 * (1.0 - x / 56.0)))
+        ss = t * (1.0 - x / 6.0 * (1.0 - x / 20.0 * (1.0 - x / 42.0 * (1.0 - x / 72.0))))
+    elif q > 0.0:
+        wd = math.sqrt(q)
+        cc = math.cos(wd * t)
+        ss = math.sin(wd * t) / wd
+    else:
+        wd = math.sqrt(-q)
+        cc = math.cosh(wd * t)
+        ss = math.sinh(wd * t) / wd
+    e = math.exp(-s * t)
+    return e * (cc + s * ss), e * ss, -e * w2 * ss, e * (cc - s * ss)
+
+
+@njit(cache=True)
+def zoh_coefficients(omega_n: float, zeta: float, h: float, cache, o: int) -> None:
+    """Write the exact-step cache of (omega_n, zeta, h) at ``cache[o:o + N_ZOH]``."""
+    cache[o] = omega_n
+    cache[o + 1] = zeta
+    cache[o + 2] = h
+    cache[o + 3], cache[o + 4], cache[o + 5], cache[o + 6] = zoh_transition(omega_n, zeta, h)
+    cache[o + 7], cache[o + 8], cache[o + 9], cache[o + 10] = zoh_transition(omega_n, zeta, 0.5 * h)
+
+
+@njit(cache=True)
+def pitch_step(b0: float, v0: float, beta_ref: float, h: float, omega_n: float, zeta: float,
+               r: float, lo: float, hi: float, cache, o: int):
+    """One step of eq. ``GrindEQ__4-6_`` with the reference held: exact where linear, else RK4.
+
+    The compiled home of the pitch integration (module docstring): the exact
+    ZOH step ``x <- Phi(h) x`` (error coordinates) when the rate stays within
+    ``+-r`` and the angle within ``[lo, hi]`` at the start, middle and end of
+    the step; else :func:`pitch_rk4`.  ``cache[o:o + N_ZOH]`` holds the
+    transition matrices, refreshed here when its key (omega_n, zeta, h)
+    differs (a zeroed cache is refreshed on first use).  Returns ``(beta,
+    beta_dot, s1, s2, s3, s4)`` like :func:`pitch_rk4`: the new state and the
+    angles at the drivetrain RK4's stage times.
+    """
+    # At rest on the reference (or pressed against a stop): the state is a fixed
+    # point of the model; return it bit for bit.
+    if v0 == 0.0 and (b0 == beta_ref or (b0 == lo and beta_ref <= lo)
+                      or (b0 == hi and beta_ref >= hi)):
+        return b0, v0, b0, b0, b0, b0
+    if cache[o] != omega_n or cache[o + 1] != zeta or cache[o + 2] != h:
+        zoh_coefficients(omega_n, zeta, h, cache, o)
+    # not at the rate limit nor moving into a stop (where RK4's first stage saturates)
+    if -r <= v0 <= r and not ((b0 >= hi and v0 > 0.0) or (b0 <= lo and v0 < 0.0)):
+        e0 = b0 - beta_ref
+        v = cache[o + 5] * e0 + cache[o + 6] * v0
+        vm = cache[o + 9] * e0 + cache[o + 10] * v0
+        if -r <= v <= r and -r <= vm <= r:
+            b = beta_ref + (cache[o + 3] * e0 + cache[o + 4] * v0)
+            bm = beta_ref + (cache[o + 7] * e0 + cache[o + 8] * v0)
+            if lo <= b <= hi and lo <= bm <= hi:
+                # subnormal flush as in pitch_rk4 (a blade settling on a 0 reference)
+                if -TINY < b < TINY:
+                    b = 0.0
+                if -TINY < v < TINY:
+                    v = 0.0
+                return b, v, b0, bm, bm, b
+    w2, c = pitch_coefficients(omega_n, zeta)
+    return pitch_rk4(b0, v0, beta_ref, h, w2, c, r, lo, hi)
+
+
 @njit(cache=True)
 def pitch_switch(b: float, v: float, w2_old: float, w2_new: float, benchmark: float, r: float,
                  lo: float, hi: float):
@@ -177,6 +285,7 @@ class PitchActuator:
         self.beta_min = float(beta_min)
         self.beta_max = float(beta_max)
         self.rate_max = float(rate_max)
+        self._zoh = np.zeros(N_ZOH)
         self.set_dynamics(omega_n, zeta)
         self.reset()
 
@@ -209,9 +318,9 @@ class PitchActuator:
     # ---------------------------------------------------------------- dynamics
     def step(self, beta_ref: float, h: float) -> float:
         """Advance by ``h`` seconds with the reference held; return the angle."""
-        b, v, s0, s1, s2, s3 = pitch_rk4(self.beta, self.beta_dot, float(beta_ref), float(h),
-                                         self._w2, self._2zw, self.rate_max,
-                                         self.beta_min, self.beta_max)
+        b, v, s0, s1, s2, s3 = pitch_step(self.beta, self.beta_dot, float(beta_ref), float(h),
+                                          self.omega_n, self.zeta, self.rate_max,
+                                          self.beta_min, self.beta_max, self._zoh, 0)
         self.beta, self.beta_dot = b, v
         self.stage_beta = (s0, s1, s2, s3)
         return b
