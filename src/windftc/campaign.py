@@ -75,42 +75,76 @@ class ClosedLoop:
         return {k: Signal(self.times[:len(v)], v, TOPICS[k].channel_names) for k, v in rec.items()}
 
 
+#: Local engines of :class:`Pool`.  ``threads``: one ClosedLoop per thread, the
+#: compiled loop releases the GIL (``nogil=True``) but everything around it
+#: (building blocks and tables, metrics, the objective) holds it; ``processes``:
+#: one ClosedLoop per forked worker process, nothing shared.
+KINDS = ("threads", "processes")
+#: The default local engine (measured: ``python -m windftc.bench_throughput --engines``).
+DEFAULT_KIND = "processes"
+
+
 class Pool:
-    """Evaluate tasks on ClosedLoops: local threads (default) or a Dask cluster.
+    """Evaluate tasks on ClosedLoops: local threads or processes, or a Dask cluster.
 
     Parameters
     ----------
-    workers : threads (local) or ignored with ``address``
-    address : Dask scheduler (``tcp://host:8786``); None = local threads
+    workers : threads / processes (local) or ignored with ``address``
+    address : Dask scheduler (``tcp://host:8786``); None = local
+    kind : {'threads', 'processes'}, default :data:`DEFAULT_KIND`
+        Local engine.  ``processes`` forks its workers (they inherit the
+        compiled code already loaded) on the first :meth:`map` and keeps them:
+        tasks and results are pickled, so ``fn`` must be a module-level
+        function; ``workers == 1`` runs in this process.
     """
 
-    def __init__(self, workers: int = 2, address: Optional[str] = None):
+    def __init__(self, workers: int = 2, address: Optional[str] = None, kind: Optional[str] = None):
         self.workers = max(1, int(workers))
         self.address = address
         self._client = None
         self._local = threading.local()
         self._tp = None
+        self._pp = None
+        self.local_kind = kind or DEFAULT_KIND
+        if self.local_kind not in KINDS:
+            raise ValueError(f"pool kind must be one of {', '.join(KINDS)}, got {kind!r}")
         if address:
             from dask.distributed import Client
 
             self._client = Client(address)
-        else:
+        elif self.local_kind == "threads" or self.workers == 1:
             self._tp = ThreadPoolExecutor(self.workers, thread_name_prefix="windftc-eval")
 
     @property
     def kind(self) -> str:
-        return f"dask {self.address}" if self.address else f"{self.workers} threads"
+        if self.address:
+            return f"dask {self.address}"
+        if self._tp is not None:
+            return f"{self.workers} thread{'s' if self.workers > 1 else ''}"
+        return f"{self.workers} processes"
 
     def map(self, fn: Callable[..., Any], tasks: Sequence[Any]) -> List[Any]:
         """``[fn(task) for task in tasks]`` in parallel, results in task order."""
         if self._client is not None:
             futs = self._client.map(fn, list(tasks), pure=False)
             return self._client.gather(futs)
-        return list(self._tp.map(fn, tasks))
+        if self._tp is not None:
+            return list(self._tp.map(fn, tasks))
+        if self._pp is None:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor
+
+            self._pp = ProcessPoolExecutor(self.workers, mp_context=mp.get_context("fork"))
+        tasks = list(tasks)
+        # four chunks per worker: few pickling round trips, the cores kept busy to the end
+        chunk = max(1, len(tasks) // (4 * self.workers))
+        return list(self._pp.map(fn, tasks, chunksize=chunk))
 
     def close(self) -> None:
         if self._tp is not None:
             self._tp.shutdown()
+        if self._pp is not None:
+            self._pp.shutdown()
         if self._client is not None:
             self._client.close()
 
@@ -262,6 +296,11 @@ def run_case(base: Scenario, case: Case, block: Optional[str] = None) -> Dict[st
     return m
 
 
+def _case_task(task) -> Dict[str, Any]:
+    """Pool worker ``(base, case, block) -> metrics`` (module level: picklable)."""
+    return run_case(*task)
+
+
 def campaign_metrics(base: Scenario, results: Sequence[Mapping[str, Any]]) -> List[str]:
     """What a campaign tabulates: the study's compare keys and the detection metrics where the
     results have them."""
@@ -284,7 +323,7 @@ def campaign(base: Scenario, controllers: Sequence[str], seeds: Sequence[int],
     tname, t = tunable_of(study_of_scenario(base), block)
     cases = [Case(c, s, v) for c, v, s in itertools.product(controllers, severities, seeds)]
     t0 = time.perf_counter()
-    results = pool.map(lambda case: run_case(base, case, tname), cases)
+    results = pool.map(_case_task, [(base, case, tname) for case in cases])
     wall = time.perf_counter() - t0
     metrics = list(metrics) if metrics else campaign_metrics(base, results)
     rows = []

@@ -171,8 +171,8 @@ def pitch_detectability(sc: Scenario, rec: Mapping[str, np.ndarray], blade: int,
     omega_n, zeta, the pitch references) decides between "nominal" and
     "faulty" from the two pitch sensors of the blade.  Its signal is the
     noise-free residual ``r_k = beta_faulty,k - beta_nominal,k``: the recorded
-    true angle minus the nominal actuator (eq. 4-6, the plant's own saturated
-    RK4 and substeps) driven by the recorded references from the true state at
+    true angle minus the nominal actuator (eq. 4-6, the plant's own step,
+    exact ZOH or saturated RK4, and substeps) driven by the recorded references from the true state at
     the onset.  With the mean of the two sensors (noise sigma/sqrt 2) the
     Neyman-Pearson test has deflection ``d = sqrt(sum r_k^2) / (sigma/sqrt 2)``
     and detection probability ``Phi(d - z_alpha)`` at false-alarm probability
@@ -182,7 +182,7 @@ def pitch_detectability(sc: Scenario, rec: Mapping[str, np.ndarray], blade: int,
     from scipy.stats import norm
 
     from windftc_plant.kernel import PLANT_SCHEMA
-    from windftc_plant.pitch import pitch_coefficients, pitch_rk4
+    from windftc_plant.pitch import N_ZOH, pitch_step
 
     from windftc_interfaces.diagram import CH4, build_component
 
@@ -193,7 +193,7 @@ def pitch_detectability(sc: Scenario, rec: Mapping[str, np.ndarray], blade: int,
     h = sc.dt / n_sub
     lo, hi, rate = par[ix("beta_min_deg")], par[ix("beta_max_deg")], par[ix("rate_max_deg_s")]
     sigma = par[ix("sigma_beta_deg")]
-    w2, c = pitch_coefficients(par[ix("omega_n")], par[ix("zeta")])
+    wn, ze, zoh = par[ix("omega_n")], par[ix("zeta")], np.zeros(N_ZOH)
     names = TOPICS["truth"].channel_names
     t = rec["t"]
     k0 = int(np.flatnonzero(t >= start - 1e-9)[0])
@@ -203,7 +203,7 @@ def pitch_detectability(sc: Scenario, rec: Mapping[str, np.ndarray], blade: int,
     e2 = 0.0
     for k in range(n_samples):
         for _ in range(n_sub):
-            b, v = pitch_rk4(b, v, u[k0 + k], h, w2, c, rate, lo, hi)[:2]
+            b, v = pitch_step(b, v, u[k0 + k], h, wn, ze, rate, lo, hi, zoh, 0)[:2]
         e2 += (rec["truth"][k0 + k + 1, names.index(f"beta{blade}")] - b) ** 2
     d = math.sqrt(e2) / (sigma / math.sqrt(2.0))
     return {"samples": n_samples, "residual_rms_deg": math.degrees(math.sqrt(e2 / n_samples)),

@@ -209,6 +209,10 @@ class ConstantHubWind:
         return np.full(np.shape(times), self.value, dtype=np.float64)
 
 
+#: Parsed profile files of :meth:`ProfileHubWind.from_csv`, by (path, size, mtime).
+_CSV_ROWS: dict = {}
+
+
 class ProfileHubWind:
     """Hub wind from samples (t_k, v_k), linear interpolation, ends held."""
 
@@ -234,8 +238,19 @@ class ProfileHubWind:
 
     @classmethod
     def from_csv(cls, path: str | Path) -> "ProfileHubWind":
-        """Read ``t,v`` rows (``#`` comments and one text header allowed)."""
+        """Read ``t,v`` rows (``#`` comments and one text header allowed).
+
+        The parsed rows are kept per (file, size, modification time): a
+        campaign builds one plant per run from the same profile."""
         p = Path(path)
+        try:
+            st = p.stat()
+            key = (str(p.resolve()), st.st_size, st.st_mtime_ns)
+        except OSError:
+            key = None
+        hit = _CSV_ROWS.get(key) if key else None
+        if hit is not None:
+            return cls(list(hit[0]), list(hit[1]), str(p))
         times: List[float] = []
         values: List[float] = []
         for n, line in enumerate(p.read_text().splitlines(), 1):
@@ -251,6 +266,8 @@ class ProfileHubWind:
                 raise ValueError(f"{p}: line {n}: expected 't,v', got {line!r}") from None
             times.append(t)
             values.append(v)
+        if key:
+            _CSV_ROWS[key] = (tuple(times), tuple(values))
         return cls(times, values, str(p))
 
     def __call__(self, t: float) -> float:
