@@ -292,7 +292,7 @@ def _tuning_bench(sc, n: int) -> None:
             wall = time.perf_counter() - t0
         rate = n / wall
         minutes = 2000 / rate / 60
-        row(f"tuning EM-FOPID {sc.duration:g} s runs, {workers} thread(s)",
+        row(f"tuning EM-FOPID {sc.duration:g} s runs, {workers} worker(s)",
              f"{rate:7.2f} evals/s -> 2000 in {minutes:.1f} min", f"<= {TARGETS['tune_min']:.0f} min",
              minutes <= TARGETS["tune_min"])
 

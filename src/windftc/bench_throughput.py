@@ -6,9 +6,11 @@ Rows (measured on this machine; nothing is asserted):
   diagram, and pruned to what a tuning objective or campaign metric reads
   (``truth``, ``cmd_pitch``: :func:`windftc.fused.needed_blocks` drops the
   fault diagnoser of the passive loop);
-* DWPFA, EM-FOPID on the full ``thesis_ch4``, 2000 evaluations: projected
-  from the rate of closed-loop evaluations on a 2-thread pool, and the
-  45-run campaign projected from the same rate (not run);
+* the evaluation engines: the same full EM-FOPID evaluations serially, on 2
+  threads and on 2 forked processes (:class:`windftc.campaign.Pool`);
+* DWPFA, EM-FOPID on the full ``thesis_ch4``, 2000 evaluations: extrapolated
+  from 8 measured on the default engine (printed as such), and the 45-run
+  campaign (5 seeds x 3 pitch laws x 3 F7 severities) run in full;
 * in-process ``thesis_ch6_ase`` (5 kHz) in multiples of real time;
 * cold start: per diagram, in a fresh interpreter with an empty numba cache
   (a temporary ``NUMBA_CACHE_DIR``), the time to import, build the blocks
@@ -112,36 +114,91 @@ def in_process_rows(repeat: int = 2) -> List[Row]:
     return rows
 
 
-def _one_eval(sc, keys, x):
-    from .tune import objective
+def _tasks(n: int):
+    """``n`` EM-FOPID candidates on the full ``thesis_ch4`` (Table 4-5 gains, +1 % steps) as
+    picklable :func:`windftc.tune.evaluate_gains` tasks."""
+    import yaml
 
-    return objective(sc, "em_fopid", dict(zip(keys, x), upsilon=4))[0]
-
-
-def tuning_rows(n: int = 4, workers: int = 2) -> List[Row]:
-    """Closed-loop EM-FOPID evaluations per second on ``workers`` threads, projected."""
-    from .campaign import Pool
-    from .tune import SEED_TABLE_4_5
+    from windftc_control.schemas import LAW_GAINS, LAW_PARAMS
 
     sc = _scenario("thesis_ch4")
-    keys = tuple(k for k in SEED_TABLE_4_5["em_fopid"] if k != "upsilon")
-    base = [SEED_TABLE_4_5["em_fopid"][k] for k in keys]
-    xs = [tuple(v * (1 + 0.01 * i) for v in base) for i in range(max(n, workers))]
-    with Pool(workers) as pool:
-        pool.map(lambda x: _one_eval(sc, keys, x), xs[:workers])  # each thread builds its loop
-        t0, c0 = time.perf_counter(), time.process_time()
-        pool.map(lambda x: _one_eval(sc, keys, x), xs)
-        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-    per = wall / len(xs)
+    data = sc.to_dict()
+    data["_source"] = sc.source
+    text = yaml.safe_dump(data)
+    keys = tuple(k for k in LAW_GAINS["em_fopid"] if k != "upsilon")  # Table 4-5 (schema defaults)
+    base = [LAW_PARAMS["em_fopid"][k].default for k in keys]
+    return sc, [(text, "em_fopid", keys, tuple(v * (1 + 0.01 * i) for v in base)) for i in range(n)]
+
+
+def _timed_map(kind: str, workers: int, tasks, warm: int):
+    """Wall time of ``Pool.map(evaluate_gains, tasks)`` after ``warm`` tasks that build each
+    worker's loop, and the CPU seconds per evaluation of all ``warm + len(tasks)`` (this
+    process and its worker processes, counted once they have exited)."""
+    from .campaign import Pool
+    from .tune import evaluate_gains
+
+    c0 = _cpu()
+    with Pool(workers, kind=kind) as pool:
+        pool.map(evaluate_gains, tasks[:warm])
+        t0 = time.perf_counter()
+        pool.map(evaluate_gains, tasks)
+        wall = time.perf_counter() - t0
+    return wall, (_cpu() - c0) / (warm + len(tasks))
+
+
+def _cpu() -> float:
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+def engine_rows(n: int = 8, workers: int = 2) -> List[Row]:
+    """The evaluation engines side by side: ``n`` full EM-FOPID runs serially, on ``workers``
+    threads and on ``workers`` forked processes (issue 19 item 4).  Prints which one is faster;
+    :data:`windftc.campaign.DEFAULT_KIND` is the engine's default."""
+    from .campaign import DEFAULT_KIND
+
+    sc, tasks = _tasks(n)
+    rows, rates = [], {}
+    for kind, w in (("threads", 1), ("threads", workers), ("processes", workers)):
+        # processes: warm 2 tasks per worker so that every worker has built its loop
+        wall, cpu = _timed_map(kind, w, tasks, w if kind == "threads" else 2 * w)
+        rates[(kind, w)] = n / wall
+        label = "serial" if w == 1 else f"{w} {kind}"
+        rows.append(Row(f"engine: {n} x {sc.duration:g} s EM-FOPID runs, {label}",
+                        f"{wall:6.1f} s, {n / wall:.2f} evals/s, {cpu:.2f} CPU s each"))
+    best = max(((k, w) for k, w in rates if w == workers), key=rates.get)[0]
+    rows.append(Row("  -> faster on this machine now", f"{best} (default: {DEFAULT_KIND})"))
+    return rows
+
+
+def tuning_rows(n: int = 8, workers: int = 2) -> List[Row]:
+    """DWPFA 2000 evaluations and the 45-run campaign on the default engine.
+
+    DWPFA: ``n`` full EM-FOPID evaluations measured, 2000 extrapolated from
+    their rate (printed as such).  Campaign: ``windftc campaign thesis_ch4
+    --seeds 5`` x pi, fopid, em_fopid x F7 severities 0.05, 0.5, 1 run in full.
+    """
+    from .campaign import DEFAULT_KIND, Pool, campaign, parse_severities
+
+    sc, tasks = _tasks(n)
+    wall, cpu = _timed_map(DEFAULT_KIND, workers, tasks, 2 * workers)
+    per = wall / n
     dw = 2000 * per / 60
-    camp = 45 * per
-    return [Row(f"DWPFA EM-FOPID, 2000 x {sc.duration:g} s runs, {workers} threads",
-                f"{dw:8.1f} min projected ({len(xs) / wall:.2f} evals/s; "
-                f"{cpu / len(xs):.2f} CPU s each)",
-                f"<= {TARGETS['dwpfa_min']:.0f} min", dw <= TARGETS["dwpfa_min"]),
-            Row("campaign thesis_ch4 5 seeds x 3 laws x 3 F7 (45 runs)",
-                f"{camp:8.1f} s projected from the same rate", f"<= {TARGETS['campaign_s']:.0f} s",
-                camp <= TARGETS["campaign_s"])]
+    rows = [Row(f"DWPFA EM-FOPID, 2000 x {sc.duration:g} s runs, {workers} {DEFAULT_KIND}",
+                f"{dw:8.1f} min extrapolated from {n} measured ({n / wall:.2f} evals/s, "
+                f"{cpu:.2f} CPU s each)",
+                f"<= {TARGETS['dwpfa_min']:.0f} min", dw <= TARGETS["dwpfa_min"])]
+    base = _scenario("thesis_ch4")
+    with Pool(workers, kind=DEFAULT_KIND) as pool:
+        t0, c0 = time.perf_counter(), _cpu()
+        res = campaign(base, ["pi", "fopid", "em_fopid"], [1, 2, 3, 4, 5],
+                       parse_severities(["F7=0.05,0.5,1"]), pool)
+        camp = time.perf_counter() - t0
+    ccpu = _cpu() - c0  # the workers' CPU counts once they have exited
+    rows.append(Row(f"campaign thesis_ch4 5 seeds x 3 laws x 3 F7 ({res['cases']} runs, measured)",
+                    f"{camp:8.1f} s on {res['workers']} ({ccpu / res['cases']:.2f} CPU s per run)",
+                    f"<= {TARGETS['campaign_s']:.0f} s", camp <= TARGETS["campaign_s"]))
+    return rows
 
 
 def ch6_rows(repeat: int = 2) -> List[Row]:
@@ -255,6 +312,7 @@ def throughput_rows(cold: bool = True, tuning: bool = True, repeat: int = 2,
           "wall-time rows are only comparable on an idle machine, CPU ones less affected)")
     steps = [lambda: in_process_rows(repeat)]
     if tuning:
+        steps.append(engine_rows)
         steps.append(tuning_rows)
     steps.append(lambda: ch6_rows(repeat))
     if cold:
@@ -270,13 +328,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m windftc.bench_throughput", description=__doc__.split("\n")[0])
     ap.add_argument("--warm", action="store_true", help="only compile every diagram into this machine's cache")
     ap.add_argument("--no-cold", action="store_true", help="skip the cold-start rows (minutes on a busy machine)")
-    ap.add_argument("--no-tuning", action="store_true", help="skip the DWPFA / campaign projection")
+    ap.add_argument("--no-tuning", action="store_true", help="skip the engines, DWPFA and campaign rows")
+    ap.add_argument("--engines", action="store_true", help="only the evaluation-engine rows")
     ap.add_argument("--repeat", type=int, default=2, help="runs per in-process row (fastest counts)")
     a = ap.parse_args(argv)
     if a.warm:
         t0 = time.perf_counter()
         names = warm()
         print(f"compiled {', '.join(names)} into the machine cache in {time.perf_counter() - t0:.1f} s")
+        return 0
+    if a.engines:
+        for r in engine_rows():
+            print(r)
         return 0
     throughput_rows(cold=not a.no_cold, tuning=not a.no_tuning, repeat=a.repeat)
     return 0

@@ -3,11 +3,14 @@
 ``windftc tune`` and ``windftc campaign`` both need thousands of complete
 closed-loop runs.  A :class:`ClosedLoop` holds one scenario's components and
 runs the fused loop (:mod:`windftc.fused`) with some blocks rebuilt from
-factory overrides (a new gain set, another pitch law).  The fused loop is
-compiled with ``nogil=True``, so a thread pool of ``workers`` ClosedLoops
-keeps every core busy with no process start-up or pickling; the same tasks
-can go to a Dask cluster instead (``--address``), each worker building its
-own ClosedLoops.
+factory overrides (a new gain set, another pitch law).  :class:`Pool` runs
+the tasks on ``workers`` forked processes (default, :data:`DEFAULT_KIND`) or
+threads (the fused loop is compiled with ``nogil=True``, but building a run's
+blocks and scoring it hold the GIL), one ClosedLoop per worker; the same
+tasks can go to a Dask cluster instead (``--address``), each worker building
+its own ClosedLoops.  Measured on 2 cores (``windftc bench``, rows "engine"):
+processes were as fast as threads or faster; a candidate axis through every
+kernel (one loop stepping the whole population) was not built.
 
 ``windftc campaign`` crosses wind seeds x fault severities x the laws of one
 tunable block of the scenario's study (``--block``, ``--laws``; chapter 4's
@@ -419,7 +422,7 @@ def main(args) -> int:
         comp = build_component(scenario_diagram(base).block(t.block), base)
         ctrls = [comp.selections()[t.selection] if t.selection else t.laws[0]]
     metrics = [m.strip() for m in args.metrics.split(",")] if args.metrics else None
-    with Pool(args.workers, args.address) as pool:
+    with Pool(args.workers, args.address, kind=args.engine) as pool:
         res = campaign(base, ctrls, seeds, sev, pool, metrics, name)
     out = Path(args.out or f"reports/campaign-{base.name}-{time.strftime('%Y%m%d-%H%M%S')}")
     out.mkdir(parents=True, exist_ok=True)
@@ -449,7 +452,10 @@ def add_parser(sub) -> None:
                                      "compare keys")
     p.add_argument("--duration", type=float, help="simulated seconds per run")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="scenario override (as windftc sim --set)")
-    p.add_argument("--workers", type=int, default=2, help="local threads")
-    p.add_argument("--address", help="Dask scheduler address (tcp://host:8786) instead of threads")
+    p.add_argument("--workers", type=int, default=2, help="local workers")
+    p.add_argument("--engine", choices=KINDS, default=None,
+                   help="local workers: threads or forked processes (default DEFAULT_KIND, the faster "
+                        "on 2 cores in `windftc bench`)")
+    p.add_argument("--address", help="Dask scheduler address (tcp://host:8786) instead of local workers")
     p.add_argument("--out", help="output folder (default reports/campaign-...)")
     p.set_defaults(func=main)

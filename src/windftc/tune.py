@@ -129,6 +129,15 @@ def base_overrides(spec: Spec) -> Dict[str, Dict[str, Any]]:
     return over
 
 
+def _candidate_overrides(spec: Spec, gains: Mapping[str, float]) -> Dict[str, Dict[str, Any]]:
+    """The ClosedLoop overrides of one candidate's gains (first variant)."""
+    _, _, t = _objects(spec)
+    over = base_overrides(spec)
+    vkw = dict(t.variants[0][1]) if t.variants else {}
+    over[t.block] = {**over.get(t.block, {}), **vkw, **dict(gains)}
+    return over
+
+
 def _params(spec: Spec) -> dict:
     """The run's parameter snapshot (built once per problem, with the fixed overrides)."""
     with _PLOCK:
@@ -234,10 +243,7 @@ class Problem:
 
     def overrides(self, x: Sequence[float]) -> Dict[str, Dict[str, Any]]:
         """The ClosedLoop overrides of candidate ``x`` (first variant)."""
-        over = base_overrides(self.spec)
-        vkw = dict(self.tunable.variants[0][1]) if self.tunable.variants else {}
-        over[self.tunable.block] = {**over.get(self.tunable.block, {}), **vkw, **self.gains(x)}
-        return over
+        return _candidate_overrides(self.spec, self.gains(x))
 
     def evaluate(self, x: Sequence[float]) -> Tuple[float, Dict[str, Any]]:
         return evaluate(self.spec, x)
@@ -312,7 +318,7 @@ def search(prob: Problem, algorithm: str = "dwpfa", nfe: int = 200, pop: int = 2
            engine=None, **opt_kw) -> dict:
     """Minimise the study's objective over ``prob``'s bounds; populations evaluated on ``engine``.
 
-    ``engine`` is a :class:`windftc.campaign.Pool` (default: 2 threads); the
+    ``engine`` is a :class:`windftc.campaign.Pool` (default: 2 workers of its default kind); the
     result does not depend on it.  ``nfe`` is the exact search budget; the
     start gains and the best are evaluated once more (not counted).
     """
@@ -363,25 +369,28 @@ def _plain(d):
     return plain(dict(d or {}))
 
 
-def compare_start(prob: Problem, result: Mapping[str, Any], engine) -> Dict[str, Dict[str, Any]]:
-    """The study's compare keys of full runs with the start and the tuned gains (in memory)."""
+def _compare_task(task) -> Tuple[str, Dict[str, Any]]:
+    """Pool worker ``(spec, label, gains) -> (label, compare keys)`` of one full run (module
+    level: picklable)."""
     from .bag import Run
     from .campaign import ClosedLoop
+    from .sim import scenario_diagram
 
+    spec, label, gains = task
+    sc, st, t = _objects(spec)
+    over = _candidate_overrides(spec, gains)
+    sig = ClosedLoop(sc, scenario_diagram(sc).vector_topics).run(over)
+    run = Run(label, Path("."), sig, sc.to_dict(), st.params_snapshot(sc, over), {"mode": "tune"})
+    m = st.metrics(run)
+    return label, {k: m.get(k) for k in st.compare_keys}
+
+
+def compare_start(prob: Problem, result: Mapping[str, Any], engine) -> Dict[str, Dict[str, Any]]:
+    """The study's compare keys of full runs with the start and the tuned gains (in memory)."""
     labels = (("start", result["default_gains"]), ("tuned", result["gains"]))
-
-    def one(item):
-        label, gains = item
-        from .sim import scenario_diagram
-
-        over = prob.overrides([gains[n] for n in prob.names])
-        sig = ClosedLoop(prob.sc, scenario_diagram(prob.sc).vector_topics).run(over)
-        run = Run(label, Path("."), sig, prob.sc.to_dict(), prob.study.params_snapshot(prob.sc, over),
-                  {"mode": "tune"})
-        m = prob.study.metrics(run)
-        return label, {k: m.get(k) for k in prob.study.compare_keys}
-
-    return {label: {"gains": dict(g), **vals} for (label, vals), (_, g) in zip(engine.map(one, labels), labels)}
+    tasks = [(prob.spec, label, prob.gains([g[n] for n in prob.names])) for label, g in labels]
+    return {label: {"gains": dict(g), **vals}
+            for (label, vals), (_, g) in zip(engine.map(_compare_task, tasks), labels)}
 
 
 def write_result(result: Mapping[str, Any], path) -> List[Path]:
@@ -405,8 +414,9 @@ def main(args) -> int:
     except (KeyError, ValueError) as exc:  # unknown block / law / range, bad --set
         print(f"error: {exc.args[0] if exc.args else exc}", file=sys.stderr)
         return 2
-    workers = 1 if getattr(args, "engine", "threads") == "serial" else args.workers
-    with Pool(workers, args.address) as eng:
+    engine = getattr(args, "engine", None)
+    workers = 1 if engine == "serial" else args.workers
+    with Pool(workers, args.address, kind=None if engine in (None, "serial") else engine) as eng:
         res = search(prob, args.algorithm, args.nfe, args.pop, args.seed, eng)
         cmp = compare_start(prob, res, eng) if prob.study.compare_keys else {}
     out = Path(args.out or f"tuned/{prob.study.name}_{prob.name}_{prob.law}.yaml")
@@ -470,11 +480,12 @@ def add_parser(sub) -> None:
     p.add_argument("--ranges", help="named narrowing of the schema's tune bounds (chapter 4: "
                                     "golden 0.3..0.95 (default) or seed 0..2)")
     p.add_argument("--k-max", type=float, help="cap every searched upper bound at K_MAX")
-    p.add_argument("--engine", choices=("serial", "threads"), default="threads",
-                   help="evaluate populations serially or on local threads running the "
-                        "compiled fused loop in parallel (default)")
+    p.add_argument("--engine", choices=("serial", "threads", "processes"), default=None,
+                   help="evaluate populations serially, on local threads (the compiled fused loop "
+                        "releases the GIL) or on forked worker processes (default: "
+                        "windftc.campaign.DEFAULT_KIND, the faster on 2 cores in `windftc bench`)")
     p.add_argument("--address", help="evaluate on a Dask scheduler instead (tcp://host:port)")
-    p.add_argument("--workers", type=int, default=2, help="local threads")
+    p.add_argument("--workers", type=int, default=2, help="local workers (threads or processes)")
     p.add_argument("--out", help="result file (default tuned/<study>_<block>_<law>.yaml; "
                                  "chapter 4 writes a pitch_controller.yaml)")
     p.set_defaults(func=main)

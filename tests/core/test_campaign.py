@@ -52,11 +52,36 @@ def test_threads_give_the_serial_results():
         return loop_for("t", sc, ("truth",)).run(
             {"pitch_controller": {"algorithm": "pi", "gains": g}})["truth"].values
 
-    with Pool(2) as pool:
+    with Pool(2, kind="threads") as pool:
         par = pool.map(task, gains)
     for s, p in zip(serial, par):
         assert np.array_equal(s, p)
     assert not np.array_equal(serial[0], serial[-1])  # the gains did change the loop
+
+
+def _process_task(g):
+    """Module level: a process pool pickles its function by name."""
+    from windftc.campaign import loop_for
+
+    sc = load_scenario(SCENARIO).with_overrides(duration=5.0)
+    return loop_for("p", sc, ("truth",)).run(
+        {"pitch_controller": {"algorithm": "pi", "gains": g}})["truth"].values
+
+
+def test_processes_give_the_serial_results():
+    """The default engine (forked workers) returns the serial runs bit for bit, in task order."""
+    sc = load_scenario(SCENARIO).with_overrides(duration=5.0)
+    loop = ClosedLoop(sc, ("truth",))
+    gains = [{"kp": 4.0 + i, "ki": 1.0} for i in range(5)]
+    serial = [loop.run({"pitch_controller": {"algorithm": "pi", "gains": g}})["truth"].values
+              for g in gains]
+    with Pool(2, kind="processes") as pool:
+        assert pool.kind == "2 processes"
+        par = pool.map(_process_task, gains)
+    for s, p in zip(serial, par):
+        assert np.array_equal(s, p)
+    with pytest.raises(ValueError, match="pool kind"):
+        Pool(2, kind="fibres")
 
 
 def test_campaign_table(tmp_path):
