@@ -182,7 +182,7 @@ def pitch_detectability(sc: Scenario, rec: Mapping[str, np.ndarray], blade: int,
     from scipy.stats import norm
 
     from windftc_plant.kernel import PLANT_SCHEMA
-    from windftc_plant.pitch import N_ZOH, pitch_step
+    from windftc_plant.pitch import N_ZOH, pitch_step, zoh_load
 
     from windftc_interfaces.diagram import CH4, build_component
 
@@ -193,7 +193,7 @@ def pitch_detectability(sc: Scenario, rec: Mapping[str, np.ndarray], blade: int,
     h = sc.dt / n_sub
     lo, hi, rate = par[ix("beta_min_deg")], par[ix("beta_max_deg")], par[ix("rate_max_deg_s")]
     sigma = par[ix("sigma_beta_deg")]
-    wn, ze, zoh = par[ix("omega_n")], par[ix("zeta")], np.zeros(N_ZOH)
+    z = zoh_load(par[ix("omega_n")], par[ix("zeta")], h, np.zeros(N_ZOH), 0)
     names = TOPICS["truth"].channel_names
     t = rec["t"]
     k0 = int(np.flatnonzero(t >= start - 1e-9)[0])
@@ -203,7 +203,7 @@ def pitch_detectability(sc: Scenario, rec: Mapping[str, np.ndarray], blade: int,
     e2 = 0.0
     for k in range(n_samples):
         for _ in range(n_sub):
-            b, v = pitch_step(b, v, u[k0 + k], h, wn, ze, rate, lo, hi, zoh, 0)[:2]
+            b, v = pitch_step(b, v, u[k0 + k], h, z, rate, lo, hi)[:2]
         e2 += (rec["truth"][k0 + k + 1, names.index(f"beta{blade}")] - b) ** 2
     d = math.sqrt(e2) / (sigma / math.sqrt(2.0))
     return {"samples": n_samples, "residual_rms_deg": math.degrees(math.sqrt(e2 / n_samples)),

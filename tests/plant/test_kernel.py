@@ -13,7 +13,7 @@ from windftc_plant.converter import GeneratorConverter, converter_decay, convert
 from windftc_plant.drivetrain import TwoMassDrivetrain, drivetrain_derivatives, drivetrain_rk4
 from windftc_plant.factory import build_plant, plant_component
 from windftc_plant.params import SCHEMA, TURBINE_SCHEMA, TurbineParams
-from windftc_plant.pitch import N_ZOH, PitchActuator, pitch_rk4, pitch_step
+from windftc_plant.pitch import N_ZOH, PitchActuator, pitch_rk4, pitch_step, zoh_load
 from windftc_plant.sensors import BLOCK, SensorSuite, noise_table
 from windftc_plant.turbine import BenchmarkTurbine, TurbineComponent
 from windftc_plant.wind import (ConstantHubWind, ProfileHubWind, ShearTowerShadow,
@@ -157,10 +157,11 @@ def test_compiled_equations_equal_their_python_source():
                 rng.uniform(1e-4, 0.05), rng.uniform(1, 400), rng.uniform(0.1, 40),
                 0.14, -3 * DEG, 90 * DEG)
         assert pitch_rk4(*args) == pitch_rk4.py_func(*args)
-        za = args[:4] + (math.sqrt(args[4]), args[5] / (2.0 * math.sqrt(args[4]))) + args[6:]
+        wz = (math.sqrt(args[4]), args[5] / (2.0 * math.sqrt(args[4])), args[3])
         c1, c2 = np.zeros(N_ZOH), np.zeros(N_ZOH)
-        assert pitch_step(*za, c1, 0) == pitch_step.py_func(*za, c2, 0)
-        assert c1.tolist() == c2.tolist()
+        z = zoh_load(*wz, c1, 0)
+        assert z == zoh_load.py_func(*wz, c2, 0) and c1.tolist() == c2.tolist()
+        assert pitch_step(*args[:4], z, *args[6:]) == pitch_step.py_func(*args[:4], z, *args[6:])
         e = (rng.uniform(1, 100), rng.uniform(1e-4, 0.05))
         assert converter_decay(*e) == converter_decay.py_func(*e)
         ce = (rng.uniform(-1e5, 1e5), rng.uniform(-1e5, 1e5), rng.uniform(0, 1), rng.uniform(0, 1))
@@ -183,8 +184,8 @@ def test_class_wrappers_call_the_compiled_homes(params):
         b0, v0, ref = rng.uniform(-0.05, 1.5), rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 1.6)
         a.beta, a.beta_dot = b0, v0
         a.step(ref, 0.01)
-        out = pitch_step(b0, v0, ref, 0.01, a.omega_n, a.zeta, a.rate_max, a.beta_min, a.beta_max,
-                         np.zeros(N_ZOH), 0)
+        z = zoh_load(a.omega_n, a.zeta, 0.01, np.zeros(N_ZOH), 0)
+        out = pitch_step(b0, v0, ref, 0.01, z, a.rate_max, a.beta_min, a.beta_max)
         assert (a.beta, a.beta_dot, *a.stage_beta) == out
         x = [rng.uniform(-1e3, 1e3) for _ in range(5)]
         assert d.derivatives(*x) == drivetrain_derivatives(*x, d.K, d.D, d.B_r, d.B_g, d._inv_jr,

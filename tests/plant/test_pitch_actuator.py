@@ -188,18 +188,18 @@ def test_exact_step_is_the_closed_form_response_and_rk4_lies_within_its_error(wn
 def test_exact_step_falls_back_to_saturated_rk4_where_a_limit_is_active():
     import numpy as np
 
-    from windftc_plant.pitch import N_ZOH, pitch_coefficients, pitch_rk4, pitch_step
+    from windftc_plant.pitch import N_ZOH, pitch_coefficients, pitch_rk4, pitch_step, zoh_load
 
     rng = random.Random(11)
     wn, zeta = 11.11, 0.6
     w2, c = pitch_coefficients(wn, zeta)
-    cache = np.zeros(N_ZOH)
+    z = zoh_load(wn, zeta, 0.01, np.zeros(N_ZOH), 0)
     n_exact = n_rk4 = 0
     for _ in range(3000):
         b0 = rng.choice([LO, HI, rng.uniform(LO, HI)])
         v0 = rng.uniform(-1.2 * RATE, 1.2 * RATE)
         ref = b0 + rng.choice([rng.uniform(-1e-2, 1e-2), rng.uniform(-1.0, 1.0)])
-        out = pitch_step(b0, v0, ref, 0.01, wn, zeta, RATE, LO, HI, cache, 0)
+        out = pitch_step(b0, v0, ref, 0.01, z, RATE, LO, HI)
         rk = pitch_rk4(b0, v0, ref, 0.01, w2, c, RATE, LO, HI)
         assert LO <= out[0] <= HI and abs(out[1]) <= RATE
         if out == rk:

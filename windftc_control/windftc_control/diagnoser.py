@@ -104,7 +104,7 @@ from windftc_interfaces.contract import DEG, SENSOR_CHANNELS, TOPICS
 from windftc_interfaces.schema import Param, ParamSchema
 from windftc_plant.aero import rotor_torque, torque_constant
 from windftc_plant.converter import converter_decay, converter_step
-from windftc_plant.pitch import N_ZOH, pitch_step, pitch_switch
+from windftc_plant.pitch import N_ZOH, pitch_step, pitch_switch, zoh_load
 
 from .schemas import required_fields
 
@@ -328,17 +328,16 @@ def diagnoser_output(t, state, params, cp, x, est, u, tq, flags, ident, u_ftc, t
         # ---- models from t_{k-1} to t_k with the references applied over that step
         for m in range(n_models):
             wn, ze = _model_point(params, m)
-            oz = D_ZOH + m * N_ZOH
+            z = zoh_load(wn, ze, dt, state, D_ZOH + m * N_ZOH)
             for i in range(3):
                 o = D_MOD + 2 * (i * MAX_MODELS + m)
-                r = pitch_step(state[o], state[o + 1], state[D_UAPP + i], dt, wn, ze, rate, lo, hi,
-                               state, oz)
+                r = pitch_step(state[o], state[o + 1], state[D_UAPP + i], dt, z, rate, lo, hi)
                 state[o] = r[0]
                 state[o + 1] = r[1]
+        z = zoh_load(params[P_W0], params[P_Z0], dt, state, D_ZOH)
         for i in range(3):
             o = D_REF + 2 * i
-            r = pitch_step(state[o], state[o + 1], state[D_UCTL + i], dt, params[P_W0], params[P_Z0],
-                           rate, lo, hi, state, D_ZOH)
+            r = pitch_step(state[o], state[o + 1], state[D_UCTL + i], dt, z, rate, lo, hi)
             state[o] = r[0]
             state[o + 1] = r[1]
         state[D_TMOD] = converter_step(state[D_TMOD], state[D_TQAPP], e_half, e_full)[1]

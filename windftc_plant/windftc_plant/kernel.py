@@ -38,7 +38,7 @@ from .aero import rotor_torque, torque_constant
 from .converter import converter_decay, converter_step
 from .drivetrain import drivetrain_derivatives
 from .params import TURBINE_SCHEMA
-from .pitch import N_ZOH, pitch_step, pitch_switch
+from .pitch import N_ZOH, pitch_step, pitch_switch, zoh_load
 from .wind import factor_lookup
 
 _TWO_PI = 2.0 * np.pi
@@ -63,7 +63,7 @@ S_CP = 23          #: power coefficient at the current state
 S_LAMBDA = 24      #: tip-speed ratio at the current state
 S_V_W = 25         #: effective wind v_w at the current state
 S_V_HUB = 26       #: hub wind at t_k
-S_ZOH = 27         #: exact-step caches of the three pitch actuators, 3 x N_ZOH slots (pitch.pitch_step)
+S_ZOH = 27         #: exact-step caches of the three pitch actuators, 3 x N_ZOH slots (pitch.zoh_load)
 N_STATE = S_ZOH + 3 * N_ZOH
 #: plant_params channels: omega_n1..3, zeta1..3, friction_factor, tau_g_offset, eta_dt_factor
 N_PLANT_PARAMS = 9
@@ -139,9 +139,9 @@ def advance(state, params, hub, shear, r1, r2, r3, tau_ref):
     hh = 0.5 * h
     h6 = h / 6.0
     lo, hi, rate = params[P_BETA_MIN], params[P_BETA_MAX], params[P_RATE]
-    wa, za = state[S_OMEGA_N], state[S_ZETA]
-    wb, zb = state[S_OMEGA_N + 1], state[S_ZETA + 1]
-    wc, zc = state[S_OMEGA_N + 2], state[S_ZETA + 2]
+    za = zoh_load(state[S_OMEGA_N], state[S_ZETA], h, state, S_ZOH)
+    zb = zoh_load(state[S_OMEGA_N + 1], state[S_ZETA + 1], h, state, S_ZOH + N_ZOH)
+    zc = zoh_load(state[S_OMEGA_N + 2], state[S_ZETA + 2], h, state, S_ZOH + 2 * N_ZOH)
     e_half, e_full = converter_decay(params[P_ALPHA], h)
     f = state[S_FRICTION]
     off = state[S_TAU_OFFSET]
@@ -154,12 +154,12 @@ def advance(state, params, hub, shear, r1, r2, r3, tau_ref):
     kt = torque_constant(params[P_RHO], radius)
     c = params[P_C:P_C + 8]
     for j in range(n):
-        ba, va, a0, a1_, a2_, a3_ = pitch_step(state[S_BETA], state[S_BETA_DOT], r1, h, wa, za,
-                                               rate, lo, hi, state, S_ZOH)
-        bb, vb, b0, b1_, b2_, b3_ = pitch_step(state[S_BETA + 1], state[S_BETA_DOT + 1], r2, h,
-                                               wb, zb, rate, lo, hi, state, S_ZOH + N_ZOH)
-        bc, vc, c0, c1_, c2_, c3_ = pitch_step(state[S_BETA + 2], state[S_BETA_DOT + 2], r3, h,
-                                               wc, zc, rate, lo, hi, state, S_ZOH + 2 * N_ZOH)
+        ba, va, a0, a1_, a2_, a3_ = pitch_step(state[S_BETA], state[S_BETA_DOT], r1, h, za,
+                                               rate, lo, hi)
+        bb, vb, b0, b1_, b2_, b3_ = pitch_step(state[S_BETA + 1], state[S_BETA_DOT + 1], r2, h, zb,
+                                               rate, lo, hi)
+        bc, vc, c0, c1_, c2_, c3_ = pitch_step(state[S_BETA + 2], state[S_BETA_DOT + 2], r3, h, zc,
+                                               rate, lo, hi)
         state[S_BETA], state[S_BETA_DOT] = ba, va
         state[S_BETA + 1], state[S_BETA_DOT + 1] = bb, vb
         state[S_BETA + 2], state[S_BETA_DOT + 2] = bc, vc

@@ -19,7 +19,7 @@ controller issues it every 0.01 s):
   zeta^2)`` (cosh/sinh when overdamped, a Taylor series when ``|omega_d t|`` is
   small: :func:`zoh_transition`).  ``Phi(h)`` and ``Phi(h/2)`` are computed
   once per (omega_n, zeta, h) and kept in a cache of :data:`N_ZOH` floats
-  (recomputed when a fault changes omega_n or zeta).  The step is taken when no
+  (:func:`zoh_load`; recomputed when a fault changes omega_n or zeta).  The step is taken when no
   limit is active at the start, the middle and the end of the step (|rate| <= r,
   angle in range: the points where RK4 evaluates the saturations too);
 * **saturated RK4** (:func:`pitch_rk4`, the earlier method) otherwise, a step
@@ -140,9 +140,10 @@ def pitch_rk4(b0: float, v0: float, beta_ref: float, h: float, w2: float, c: flo
     return (b, v, b0, min(max(b2, lo), hi), min(max(b3, lo), hi), min(max(b4, lo), hi))
 
 
-#: Floats of one model's exact-step cache: the key (omega_n, zeta, h), then
-#: Phi(h) row-major (4) and Phi(h/2) row-major (4) of :func:`zoh_transition`.
-N_ZOH = 11
+#: Floats of one model's exact-step cache: the key (omega_n, zeta, h), then the
+#: :func:`zoh_load` tuple: Phi(h) and Phi(h/2) row-major (:func:`zoh_transition`),
+#: omega_n^2 and 2 zeta omega_n (the RK4 coefficients).
+N_ZOH = 13
 
 
 @njit(cache=True)
@@ -176,45 +177,51 @@ def zoh_transition(omega_n: float, zeta: float, t: float):
     return e * (cc + s * ss), e * ss, -e * w2 * ss, e * (cc - s * ss)
 
 
-@njit(cache=True)
-def zoh_coefficients(omega_n: float, zeta: float, h: float, cache, o: int) -> None:
-    """Write the exact-step cache of (omega_n, zeta, h) at ``cache[o:o + N_ZOH]``."""
-    cache[o] = omega_n
-    cache[o + 1] = zeta
-    cache[o + 2] = h
-    cache[o + 3], cache[o + 4], cache[o + 5], cache[o + 6] = zoh_transition(omega_n, zeta, h)
-    cache[o + 7], cache[o + 8], cache[o + 9], cache[o + 10] = zoh_transition(omega_n, zeta, 0.5 * h)
+@njit(cache=True, inline="always")
+def zoh_load(omega_n: float, zeta: float, h: float, cache, o: int):
+    """The step coefficients of (omega_n, zeta, h) from ``cache[o:o + N_ZOH]``.
+
+    Recomputed (and stored) when the cache's key differs: a zeroed cache, or a
+    fault that changed omega_n or zeta.  Returns the 10-tuple ``(Phi(h),
+    Phi(h/2), omega_n^2, 2 zeta omega_n)`` that :func:`pitch_step` takes.
+    """
+    if cache[o] != omega_n or cache[o + 1] != zeta or cache[o + 2] != h:
+        cache[o] = omega_n
+        cache[o + 1] = zeta
+        cache[o + 2] = h
+        cache[o + 3], cache[o + 4], cache[o + 5], cache[o + 6] = zoh_transition(omega_n, zeta, h)
+        cache[o + 7], cache[o + 8], cache[o + 9], cache[o + 10] = zoh_transition(omega_n, zeta, 0.5 * h)
+        cache[o + 11], cache[o + 12] = pitch_coefficients(omega_n, zeta)
+    return (cache[o + 3], cache[o + 4], cache[o + 5], cache[o + 6], cache[o + 7], cache[o + 8],
+            cache[o + 9], cache[o + 10], cache[o + 11], cache[o + 12])
 
 
 @njit(cache=True)
-def pitch_step(b0: float, v0: float, beta_ref: float, h: float, omega_n: float, zeta: float,
-               r: float, lo: float, hi: float, cache, o: int):
+def pitch_step(b0: float, v0: float, beta_ref: float, h: float, z, r: float, lo: float, hi: float):
     """One step of eq. ``GrindEQ__4-6_`` with the reference held: exact where linear, else RK4.
 
     The compiled home of the pitch integration (module docstring): the exact
     ZOH step ``x <- Phi(h) x`` (error coordinates) when the rate stays within
     ``+-r`` and the angle within ``[lo, hi]`` at the start, middle and end of
-    the step; else :func:`pitch_rk4`.  ``cache[o:o + N_ZOH]`` holds the
-    transition matrices, refreshed here when its key (omega_n, zeta, h)
-    differs (a zeroed cache is refreshed on first use).  Returns ``(beta,
-    beta_dot, s1, s2, s3, s4)`` like :func:`pitch_rk4`: the new state and the
-    angles at the drivetrain RK4's stage times.
+    the step; else :func:`pitch_rk4`.  ``z`` is the :func:`zoh_load` tuple of
+    the model's (omega_n, zeta, h) (scalars: no array crosses this call, which
+    the plant makes 3 and the diagnoser 30 times per sample).  Returns
+    ``(beta, beta_dot, s1, s2, s3, s4)`` like :func:`pitch_rk4`: the new state
+    and the angles at the drivetrain RK4's stage times.
     """
     # At rest on the reference (or pressed against a stop): the state is a fixed
     # point of the model; return it bit for bit.
     if v0 == 0.0 and (b0 == beta_ref or (b0 == lo and beta_ref <= lo)
                       or (b0 == hi and beta_ref >= hi)):
         return b0, v0, b0, b0, b0, b0
-    if cache[o] != omega_n or cache[o + 1] != zeta or cache[o + 2] != h:
-        zoh_coefficients(omega_n, zeta, h, cache, o)
     # not at the rate limit nor moving into a stop (where RK4's first stage saturates)
     if -r <= v0 <= r and not ((b0 >= hi and v0 > 0.0) or (b0 <= lo and v0 < 0.0)):
         e0 = b0 - beta_ref
-        v = cache[o + 5] * e0 + cache[o + 6] * v0
-        vm = cache[o + 9] * e0 + cache[o + 10] * v0
+        v = z[2] * e0 + z[3] * v0
+        vm = z[6] * e0 + z[7] * v0
         if -r <= v <= r and -r <= vm <= r:
-            b = beta_ref + (cache[o + 3] * e0 + cache[o + 4] * v0)
-            bm = beta_ref + (cache[o + 7] * e0 + cache[o + 8] * v0)
+            b = beta_ref + (z[0] * e0 + z[1] * v0)
+            bm = beta_ref + (z[4] * e0 + z[5] * v0)
             if lo <= b <= hi and lo <= bm <= hi:
                 # subnormal flush as in pitch_rk4 (a blade settling on a 0 reference)
                 if -TINY < b < TINY:
@@ -222,8 +229,7 @@ def pitch_step(b0: float, v0: float, beta_ref: float, h: float, omega_n: float, 
                 if -TINY < v < TINY:
                     v = 0.0
                 return b, v, b0, bm, bm, b
-    w2, c = pitch_coefficients(omega_n, zeta)
-    return pitch_rk4(b0, v0, beta_ref, h, w2, c, r, lo, hi)
+    return pitch_rk4(b0, v0, beta_ref, h, z[8], z[9], r, lo, hi)
 
 
 @njit(cache=True)
@@ -318,9 +324,9 @@ class PitchActuator:
     # ---------------------------------------------------------------- dynamics
     def step(self, beta_ref: float, h: float) -> float:
         """Advance by ``h`` seconds with the reference held; return the angle."""
-        b, v, s0, s1, s2, s3 = pitch_step(self.beta, self.beta_dot, float(beta_ref), float(h),
-                                          self.omega_n, self.zeta, self.rate_max,
-                                          self.beta_min, self.beta_max, self._zoh, 0)
+        z = zoh_load(self.omega_n, self.zeta, float(h), self._zoh, 0)
+        b, v, s0, s1, s2, s3 = pitch_step(self.beta, self.beta_dot, float(beta_ref), float(h), z,
+                                          self.rate_max, self.beta_min, self.beta_max)
         self.beta, self.beta_dot = b, v
         self.stage_beta = (s0, s1, s2, s3)
         return b
