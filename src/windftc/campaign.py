@@ -8,9 +8,13 @@ the tasks on ``workers`` forked processes (default, :data:`DEFAULT_KIND`) or
 threads (the fused loop is compiled with ``nogil=True``, but building a run's
 blocks and scoring it hold the GIL), one ClosedLoop per worker; the same
 tasks can go to a Dask cluster instead (``--address``), each worker building
-its own ClosedLoops.  Measured on 2 cores (``windftc bench``, rows "engine"):
-processes were as fast as threads or faster; a candidate axis through every
-kernel (one loop stepping the whole population) was not built.
+its own ClosedLoops.  Measured on the shared 2-core machine (``windftc bench``,
+rows "engine"; 2026-12-21, load 6-24): processes faster in 3 of 6 A/B pairs
+(campaign runs, whose per-run block building holds the GIL: 39-46 s vs 57-64 s
+for 9 full runs at load 11), tied in 1, threads faster in 2 (short or heavily
+oversubscribed runs).  Processes are the default; ``kind="threads"`` (``--engine
+threads``) stays.  A candidate axis through every kernel (one loop stepping the
+whole population) was not built.
 
 ``windftc campaign`` crosses wind seeds x fault severities x the laws of one
 tunable block of the scenario's study (``--block``, ``--laws``; chapter 4's
@@ -83,7 +87,7 @@ class ClosedLoop:
 #: (building blocks and tables, metrics, the objective) holds it; ``processes``:
 #: one ClosedLoop per forked worker process, nothing shared.
 KINDS = ("threads", "processes")
-#: The default local engine (measured: ``python -m windftc.bench_throughput --engines``).
+#: The default local engine (``python -m windftc.bench_throughput --engines`` measures both).
 DEFAULT_KIND = "processes"
 
 

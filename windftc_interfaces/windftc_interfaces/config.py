@@ -48,11 +48,6 @@ class Field:
     doc: str = ""
 
 
-#: libyaml's safe loader where PyYAML was built with it (same documents, ~10x faster: a
-#: campaign run reads ~26 configuration files, 0.45 s with the pure-Python parser).
-_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-
-
 def load_yaml(path: str | Path) -> Any:
     """Read a YAML file; unreadable or malformed files raise :class:`ConfigError`."""
     p = Path(path)
@@ -61,7 +56,7 @@ def load_yaml(path: str | Path) -> Any:
     except OSError as exc:
         raise ConfigError(p, "<file>", f"cannot read: {exc.strerror or exc}") from None
     try:
-        return yaml.load(text, Loader=_SAFE_LOADER)
+        return yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark is not None else "<yaml>"
