@@ -7,6 +7,15 @@ evaluation order on shared port buffers, copies the recorded ports into
 preallocated arrays, then calls the plants' ``update_kernel``: exactly what
 the lockstep graph does with messages, with no Python between the steps.
 
+Rates come from the diagram's schedule
+(:meth:`~windftc_interfaces.diagram.Diagram.schedule`): a block of ratio
+``n > 1`` (the chapter-6 speed controller and aero block, 100 Hz in a 5 kHz
+loop) is called only on the samples ``k % n == 0`` and its port buffers keep
+their values in between, which is the zero-order hold of its outputs; its
+recorded ports are therefore the held signal at every sample.  The ratios
+are arguments of the generated function (one compiled loop serves every
+ratio); a block declared at the base rate has no test at all.
+
 The generated module is written once per distinct wiring (its file name is
 the hash of its source) under the windftc cache directory, so numba's
 on-disk cache (``cache=True``) keeps its machine code between runs; the
@@ -40,7 +49,7 @@ import numpy as np
 
 from windftc_interfaces.component import Component, port
 from windftc_interfaces.contract import TOPICS
-from windftc_interfaces.diagram import Diagram
+from windftc_interfaces.diagram import Diagram, Schedule
 
 
 def cache_dir() -> Path:
@@ -129,6 +138,7 @@ def generate_source(diagram: Diagram, components: Mapping[str, Component],
             lines.append(f"from {mod} import {name} as upd{i}")
     topics = diagram.vector_topics
     args = ["times", "k0", "k1", "last"]
+    args += [f"n{i}" for i, b in enumerate(order) if b.period != 1]
     for i, b in enumerate(order):
         args += [f"a{i}_{j}" for j in range(len(components[b.name].arrays()))]
     args += [f"p_{k}" for k in topics]
@@ -141,7 +151,11 @@ def generate_source(diagram: Diagram, components: Mapping[str, Component],
     for i, b in enumerate(order):
         arr = [f"a{i}_{j}" for j in range(len(components[b.name].arrays()))]
         ports = [f"p_{k}" for k in (*b.inputs, *b.outputs)]
-        lines.append(f"        out{i}(t, {', '.join(arr + ports)})")
+        call = f"out{i}(t, {', '.join(arr + ports)})"
+        if b.period != 1:  # a slower block: its own samples only, outputs held in between
+            lines += [f"        if k % n{i} == 0:", f"            {call}"]
+        else:
+            lines.append(f"        {call}")
     for k in recordable:
         lines += [f"        if r_{k}.shape[0] != 0:", f"            r_{k}[n, :] = p_{k}"]
     lines += ["        n += 1",
@@ -159,6 +173,19 @@ def generate_source(diagram: Diagram, components: Mapping[str, Component],
 _LOADED: Dict[str, Callable] = {}
 #: Threads of one process (the evaluation pool) build the same loop at once.
 _LOCK = threading.Lock()
+
+
+def base_dt(diagram: Diagram, components: Mapping[str, Component], times: np.ndarray) -> float:
+    """The base sample time of a run: the plant's ``dt`` if it states one, else the mean step
+    of ``times`` (1 for a single sample, where every block steps anyway)."""
+    for b in diagram.blocks:
+        if b.update_inputs:
+            dt = getattr(components.get(b.name), "dt", None)
+            if isinstance(dt, (int, float)) and dt > 0:
+                return float(dt)
+    if len(times) > 1:
+        return float((times[-1] - times[0]) / (len(times) - 1))
+    return 1.0
 
 
 def compile_loop(diagram: Diagram, components: Mapping[str, Component],
@@ -199,10 +226,14 @@ class FusedLoop:
     prune : bool
         Evaluate only :func:`needed_blocks` of ``record`` (the recorded outputs
         are unchanged; pruned blocks' state and ports are left untouched).
+    schedule : Schedule, optional
+        The diagram's rates (default: :meth:`Diagram.schedule` of the base dt,
+        :func:`base_dt`, resolved on ``components``).
     """
 
     def __init__(self, diagram: Diagram, components: Mapping[str, Component],
-                 times: np.ndarray, record: Sequence[str] = (), prune: bool = False):
+                 times: np.ndarray, record: Sequence[str] = (), prune: bool = False,
+                 schedule: Schedule | None = None):
         missing = [b.name for b in diagram.blocks if b.name not in components]
         if missing:
             raise KeyError(f"no component for block(s) {missing}")
@@ -215,6 +246,8 @@ class FusedLoop:
         self.diagram = diagram
         self.components = components
         self.times = np.ascontiguousarray(times, dtype=np.float64)
+        self.schedule = schedule or diagram.schedule(base_dt(diagram, components, self.times),
+                                                     components)
         self.record = tuple(record)
         self.blocks = needed_blocks(diagram, self.record) if prune else diagram.names
         self.order = _blocks(diagram, self.blocks)
@@ -242,10 +275,12 @@ class FusedLoop:
         if k1 <= k0:
             return rec
         if self.interpreted:
-            n = _python_loop(self.order, self.components, self.ports, self.times, k0, k1, self.last, rec)
+            n = _python_loop(self.order, self.components, self.ports, self.times, k0, k1, self.last, rec,
+                             self.schedule)
             self.k = k0 + n
             return {k: v[:n] for k, v in rec.items()}
         args = [self.times, k0, k1, self.last]
+        args += [self.schedule.ratio(b.name) for b in self.order if b.period != 1]
         for b in self.order:
             args += list(self.components[b.name].arrays())
         args += [self.ports[k] for k in self.diagram.vector_topics]
@@ -259,12 +294,15 @@ class FusedLoop:
         return self.k > self.last
 
 
-def _python_loop(order, components, ports, times, k0, k1, last, rec) -> int:
+def _python_loop(order, components, ports, times, k0, k1, last, rec, schedule: Schedule) -> int:
     """Samples ``k0..k1-1`` one kernel call at a time (the generated loop, in Python)."""
     n = 0
+    ratios = {b.name: schedule.ratio(b.name) for b in order}
     for k in range(k0, k1):
         t = float(times[k])
         for b in order:
+            if k % ratios[b.name]:
+                continue  # not its sample: its outputs are held
             c = components[b.name]
             c.output_kernel(t, *c.arrays(), *(ports[x] for x in (*b.inputs, *b.outputs)))
         for key, arr in rec.items():
@@ -280,7 +318,7 @@ def _python_loop(order, components, ports, times, k0, k1, last, rec) -> int:
 
 
 def step_by_step(diagram: Diagram, components: Mapping[str, Component], times: np.ndarray,
-                 record: Sequence[str]) -> Dict[str, np.ndarray]:
+                 record: Sequence[str], schedule: Schedule | None = None) -> Dict[str, np.ndarray]:
     """The same loop in Python, one kernel call at a time (the reference of the fused loop).
 
     This is what a graph of nodes does: each call is one node's step on one
@@ -288,5 +326,6 @@ def step_by_step(diagram: Diagram, components: Mapping[str, Component], times: n
     """
     ports = {k: port(k) for k in diagram.vector_topics}
     out = {k: np.empty((len(times), len(TOPICS[k].channels))) for k in record}
-    _python_loop(diagram.order(), components, ports, times, 0, len(times), len(times) - 1, out)
+    sched = schedule or diagram.schedule(base_dt(diagram, components, times), components)
+    _python_loop(diagram.order(), components, ports, times, 0, len(times), len(times) - 1, out, sched)
     return out

@@ -10,12 +10,13 @@ Factories ``module:function(scenario, **overrides)`` of the ``ch6`` diagram
       observer: {kind: ase}         # ase (O1) | smo (O2), + parameters
       speed: {}                     # FTSMC speed-loop gains (eqs. 6-35..6-37)
 
-Multi-rate: the whole diagram runs at the current-loop rate (scenario
-``dt`` = 2e-4 s, 5 kHz).  The speed controller runs its FTSMC law on every
-``n_speed``-th sample (``n_speed = round(speed dt / dt)`` = 50, i.e. 100 Hz,
-counted by its own sample counter) and holds its output in between, inside
-its kernel (:func:`speed_block_output`); so every node publishes every
-sample and the lockstep protocol is unchanged.
+Multi-rate: the diagram's base rate is the current loop's (scenario ``dt`` =
+2e-4 s, 5 kHz).  The speed controller's block declares its period as its own
+``dt`` parameter (the speed-loop sample time of eqs. 6-35..6-37, 0.01 s); the
+diagram's schedule (:meth:`windftc_interfaces.diagram.Diagram.schedule`)
+steps it on every 50th sample and holds its output in between, in the fused
+loop and in the graph alike: its kernel is the plain FTSMC law
+(:func:`~.dfig_control.speed_output`) and knows nothing of the base rate.
 
 The observer reads the rotor voltage applied over the last interval from the
 ``v_dr_m, v_qr_m`` channels of ``dfig_sensors`` (the plant echoes the voltage
@@ -165,45 +166,10 @@ def current_component(scenario, kind: str = None, **overrides) -> CurrentControl
 
 
 # ------------------------------------------------------------------ speed controller
-H_K, H_N = 0, 1  # hold: [sample counter, n_speed, out_0..out_3]
-
-
-@njit(cache=True)
-def speed_block_output(t, state, params, mach, wtab, hist, hold, sref, sensors, out):
-    """FTSMC speed law on every ``n_speed``-th sample, output held in between."""
-    k = int(hold[H_K])
-    if k % int(hold[H_N]) == 0:
-        speed_output(t, state, params, mach, wtab, hist, sref, sensors, out)
-        for i in range(out.shape[0]):
-            hold[2 + i] = out[i]
-    else:
-        for i in range(out.shape[0]):
-            out[i] = hold[2 + i]
-    hold[H_K] = k + 1.0
-
-
 class SpeedBlock(SpeedController):
-    """The 100 Hz FTSMC speed loop in the 5 kHz diagram: ``arrays() = (..., hold)``."""
+    """The 100 Hz FTSMC speed loop as the ``dfig_speed_controller`` block (period: its ``dt``)."""
 
     NAME = "dfig_speed_controller"
-    output_kernel = staticmethod(speed_block_output)
-
-    def __init__(self, dfig_params, sample_dt: float, **overrides):
-        self._hold = np.zeros(6)
-        super().__init__(dfig_params, **overrides)
-        n = int(round(float(self.effective_params()["dt"]) / sample_dt))
-        if n < 1 or abs(n * sample_dt - float(self.effective_params()["dt"])) > 1e-9:
-            raise ValueError("the speed-loop dt must be a multiple of the diagram dt")
-        self._n = n
-        self.reset()
-
-    def arrays(self):
-        return super().arrays() + (self._hold,)
-
-    def reset(self) -> None:
-        super().reset()
-        self._hold[:] = 0.0
-        self._hold[H_N] = float(getattr(self, "_n", 1))
 
 
 def speed_component(scenario, **overrides) -> SpeedBlock:
@@ -211,8 +177,8 @@ def speed_component(scenario, **overrides) -> SpeedBlock:
     a tuning file whose gains come first, flat keys override them)."""
     sec = _section(scenario, "speed")
     gains = _gains(scenario, sec.pop("gains", None), "controllers.speed.gains")
-    return SpeedBlock(_nominal(scenario), float(scenario.dt), **{**gains, **sec, **overrides})
+    return SpeedBlock(_nominal(scenario), **{**gains, **sec, **overrides})
 
 
 __all__ = ["observer_component", "current_component", "speed_component", "AseBlock", "SmoBlock",
-           "CurrentBlock", "SpeedBlock", "ase_block_output", "smo_block_output", "speed_block_output"]
+           "CurrentBlock", "SpeedBlock", "ase_block_output", "smo_block_output"]

@@ -55,9 +55,11 @@ CH5 = Diagram("ch5", (
 ), default_scenario="thesis_ch5")
 
 #: The chapter-6 graph (docs/ch6.md): DFIG -> aero/MPPT, F3 -> current observer ->
-#: speed (100 Hz, held) -> current controller (5 kHz) -> DFIG.  The whole diagram
-#: runs at the current-loop rate (dt = 2e-4 s); the speed controller updates on
-#: every 50th sample and holds its output in between, inside its kernel.
+#: speed (100 Hz) -> current controller (5 kHz) -> DFIG.  The base rate is the
+#: current loop's (scenario dt = 2e-4 s); the speed controller steps at its own
+#: ``dt`` parameter (the speed-loop sample time of eqs. 6-35..6-37, 0.01 s) and the
+#: aero block at its wind file's step (0.01 s): every 50th sample, their outputs
+#: held in between by the schedule (windftc_interfaces.diagram.Schedule).
 CH6 = Diagram("ch6", (
     Block("plant", "windftc_plant", "plant_node", "windftc_plant.plant_node",
           "windftc_plant.dfig_plant:plant_component",
@@ -65,7 +67,7 @@ CH6 = Diagram("ch6", (
           update_inputs=("dfig_rotor_voltage", "dfig_load")),
     Block("dfig_aero", "windftc_control", "dfig_aero", "windftc_control.dfig_aero_node",
           "windftc_control.mppt:aero_component",
-          inputs=("dfig_raw",), outputs=("dfig_load", "dfig_speed_ref")),
+          inputs=("dfig_raw",), outputs=("dfig_load", "dfig_speed_ref"), period="wind_dt"),
     Block("dfig_fault_injector", "windftc_faults", "dfig_fault_injector",
           "windftc_faults.current_fault_node", "windftc_faults.current_faults:current_fault_component",
           inputs=("dfig_raw",), outputs=("dfig_sensors", "dfig_fault_state")),
@@ -74,7 +76,7 @@ CH6 = Diagram("ch6", (
           inputs=("dfig_sensors",), outputs=("dfig_current_est",)),
     Block("dfig_speed_controller", "windftc_control", "dfig_speed_controller",
           "windftc_control.speed_controller_node", "windftc_control.dfig_blocks:speed_component",
-          inputs=("dfig_speed_ref", "dfig_sensors"), outputs=("dfig_current_ref",)),
+          inputs=("dfig_speed_ref", "dfig_sensors"), outputs=("dfig_current_ref",), period="dt"),
     Block("dfig_current_controller", "windftc_control", "dfig_current_controller",
           "windftc_control.current_controller_node", "windftc_control.dfig_blocks:current_component",
           inputs=("dfig_current_ref", "dfig_current_est", "dfig_sensors"),

@@ -14,9 +14,10 @@ the comparison of passive / active / no accommodation
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any, Mapping, Optional
 
-from windftc_interfaces.diagram import Block, Diagram
+from windftc_interfaces.diagram import Diagram
 
 from .diagrams import CH4
 
@@ -47,11 +48,10 @@ def _ch4_ftc() -> Diagram:
     blocks = []
     for b in CH4.blocks:
         if b.name == "plant":
-            b = Block(b.name, b.package, b.executable, b.module, "windftc_control.ftc:ftc_plant_component",
-                      b.inputs, b.outputs, FTC_UPDATE_INPUTS)
+            b = replace(b, component="windftc_control.ftc:ftc_plant_component",
+                        update_inputs=FTC_UPDATE_INPUTS)
         elif b.name == "fault_diagnoser":
-            b = Block(b.name, b.package, b.executable, b.module,
-                      "windftc_control.ftc:ftc_diagnoser_component", b.inputs, b.outputs)
+            b = replace(b, component="windftc_control.ftc:ftc_diagnoser_component")
         blocks.append(b)
     return Diagram("ch4_ftc", tuple(blocks))
 

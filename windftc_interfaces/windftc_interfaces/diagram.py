@@ -16,11 +16,34 @@ The plant is the only block with continuous state: its outputs at ``t_k``
 depend on its state alone, and its ``update_inputs`` (the commands of
 ``t_k``) advance it to ``t_k+1``.  That breaks the loop, so the remaining
 blocks are ordered by their direct-feedthrough dependencies.
+
+**Rates.**  Every block declares its period (:attr:`Block.period`): a whole
+number of the scenario's base sample time ``dt`` (the plant's, the fastest
+rate), or the name of a quantity in seconds its component states (the
+chapter-6 speed controller's ``dt`` parameter, eq. 6-35ff; the aero block's
+wind step), so that a fact is said once, where the block uses it.
+:meth:`Diagram.schedule` turns them into whole ratios ``n`` (checked: a
+period that is not a multiple of ``dt``, a plant slower than ``dt`` or two
+connected blocks whose periods do not divide one another are refused) and
+everything that runs the diagram derives its timing from that
+:class:`Schedule`:
+
+* a block of ratio ``n`` steps on the samples ``k`` with ``k % n == 0``
+  only, and its outputs are held (zero-order hold) in between: the fused
+  loop leaves its port buffers untouched, the graph publishes one message
+  per own period;
+* a reader waits, at its sample ``k``, only for the inputs whose producer
+  stepped at ``k`` (:meth:`Schedule.required`) and uses the held (last
+  received) value of the others;
+* a held topic carries ``n_steps // n + 1`` samples in a bag
+  (:meth:`Schedule.samples`); where a per-sample array is needed it is
+  rebuilt by zero-order hold (:meth:`windftc.bag.Signal.held`).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import Dict, List, Mapping, Sequence, Tuple
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from .contract import TOPICS
 
@@ -49,6 +72,12 @@ class Block:
         Ports of the output stage.
     update_inputs : tuple of contract keys
         Inputs of the continuous update (plants only).
+    period : int or str
+        How often the block steps: a whole number of the scenario's base
+        ``dt`` (default 1: every sample), or the name of a quantity in seconds
+        of the block's component, an effective parameter (``"dt"`` of the
+        speed controller) or an attribute (``"wind_dt"`` of the aero block),
+        resolved by :meth:`Diagram.schedule`.
     """
 
     name: str
@@ -59,6 +88,7 @@ class Block:
     inputs: Tuple[str, ...] = ()
     outputs: Tuple[str, ...] = ()
     update_inputs: Tuple[str, ...] = ()
+    period: Union[int, str] = 1
 
     @property
     def reads(self) -> Tuple[str, ...]:
@@ -89,6 +119,16 @@ class Diagram:
                 if k not in seen:
                     raise ValueError(f"block {b.name} reads {k!r}, which no block writes")
         self.order()  # raises on an algebraic loop
+        for b in self.blocks:
+            if isinstance(b.period, bool) or not isinstance(b.period, (int, str)) or \
+                    (isinstance(b.period, int) and b.period < 1) or b.period == "":
+                raise ValueError(f"block {b.name}: period must be a whole number >= 1 of the base dt "
+                                 f"or the name of a component quantity in seconds, not {b.period!r}")
+            if b.update_inputs and b.period != 1:
+                raise ValueError(f"block {b.name}: a plant steps on every sample (period 1), "
+                                 f"not {b.period!r}")
+        if all(isinstance(b.period, int) for b in self.blocks):
+            self._check_ratios({b.name: b.period for b in self.blocks})
 
     # --------------------------------------------------------------- lookups
     def block(self, name: str) -> Block:
@@ -150,13 +190,116 @@ class Diagram:
         return tuple(reversed(self.order()))
 
     def markdown(self) -> str:
-        rows = ["| node | `ros2 run` | reads | writes | update reads |", "|---|---|---|---|---|"]
+        rows = ["| node | `ros2 run` | period | reads | writes | update reads |",
+                "|---|---|---|---|---|---|"]
         for b in self.order():
             rd = ", ".join(f"`{TOPICS[k].name}`" for k in b.inputs) or "—"
             wr = ", ".join(f"`{TOPICS[k].name}`" for k in b.outputs) or "—"
             up = ", ".join(f"`{TOPICS[k].name}`" for k in b.update_inputs) or "—"
-            rows.append(f"| `{b.name}` | `{b.package} {b.executable}` | {rd} | {wr} | {up} |")
+            per = "dt" if b.period == 1 else (f"{b.period} dt" if isinstance(b.period, int)
+                                              else f"its `{b.period}`")
+            rows.append(f"| `{b.name}` | `{b.package} {b.executable}` | {per} | {rd} | {wr} | {up} |")
         return "\n".join(rows)
+
+    # --------------------------------------------------------------- rates
+    def _check_ratios(self, ratios: Mapping[str, int]) -> None:
+        """Connected blocks must have periods that divide one another (a periodic schedule)."""
+        for b in self.blocks:
+            for key in b.reads:
+                p = self.producer(key)
+                m, n = ratios[p.name], ratios[b.name]
+                if max(m, n) % min(m, n):
+                    raise ValueError(
+                        f"diagram {self.name}: {b.name} (every {n} samples) reads {key!r} of "
+                        f"{p.name} (every {m} samples): one period must be a whole multiple "
+                        "of the other")
+
+    def schedule(self, dt: float, components: Optional[Mapping[str, object]] = None,
+                 scenario=None) -> "Schedule":
+        """The diagram's rates for base sample time ``dt`` (s): see the module docstring.
+
+        A block whose period names a component quantity is resolved on
+        ``components[name]`` if given, else on the component built from
+        ``scenario`` (only those blocks are built).  Raises ``ValueError``
+        naming the block if a period is not a whole multiple of ``dt``.
+        """
+        dt = float(dt)
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"diagram {self.name}: base dt must be > 0, not {dt!r}")
+        ratios: Dict[str, int] = {}
+        for b in self.blocks:
+            if isinstance(b.period, int):
+                ratios[b.name] = b.period
+                continue
+            comp = (components or {}).get(b.name)
+            if comp is None:
+                if scenario is None:
+                    raise ValueError(f"block {b.name}: its period {b.period!r} needs its component "
+                                     "(give components or a scenario)")
+                comp = build_component(b, scenario)
+            seconds = component_quantity(comp, b.period)
+            if seconds is None:
+                raise ValueError(f"block {b.name}: its component states no {b.period!r} "
+                                 "(the block's declared period)")
+            n = int(round(float(seconds) / dt))
+            if n < 1 or abs(n * dt - float(seconds)) > 1e-9 * max(1.0, float(seconds)):
+                raise ValueError(f"block {b.name}: period {b.period} = {float(seconds):g} s is not a "
+                                 f"whole multiple of the base dt = {dt:g} s")
+            ratios[b.name] = n
+        self._check_ratios(ratios)
+        return Schedule(self, dt, ratios)
+
+
+def component_quantity(component, name: str) -> Optional[float]:
+    """A quantity ``name`` in seconds of ``component``: an effective parameter, else an attribute."""
+    eff = component.effective_params() if hasattr(component, "effective_params") else {}
+    if name in eff and not isinstance(eff[name], Mapping):
+        return float(eff[name])
+    value = getattr(component, name, None)
+    return None if value is None or callable(value) else float(value)
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """The resolved rates of a diagram (:meth:`Diagram.schedule`): ``ratios[block]`` samples
+    of the base ``dt`` per step of the block."""
+
+    diagram: Diagram
+    dt: float
+    ratios: Mapping[str, int]
+
+    def ratio(self, block: str) -> int:
+        return int(self.ratios[block])
+
+    def period(self, block: str) -> float:
+        """The block's period in seconds."""
+        return self.ratio(block) * self.dt
+
+    def topic_ratio(self, key: str) -> int:
+        """Samples per message of topic ``key`` (its producer's ratio)."""
+        return self.ratio(self.diagram.producer(key).name)
+
+    def steps_at(self, block: str, k: int) -> bool:
+        """Does ``block`` step at sample ``k`` (``k % n == 0``)?"""
+        return k % self.ratio(block) == 0
+
+    def required(self, block: str, k: int, keys: Optional[Sequence[str]] = None) -> Tuple[str, ...]:
+        """Inputs (default: every input the block reads) whose message of sample ``k`` the
+        block waits for: those whose producer steps at ``k``; the others are held."""
+        keys = self.diagram.block(block).reads if keys is None else keys
+        return tuple(key for key in keys if k % self.topic_ratio(key) == 0)
+
+    def samples(self, key: str, n_steps: int) -> int:
+        """Messages topic ``key`` carries in a run of samples ``0..n_steps``."""
+        return int(n_steps) // self.topic_ratio(key) + 1
+
+    @property
+    def multirate(self) -> bool:
+        return any(n != 1 for n in self.ratios.values())
+
+    def held_topics(self) -> Tuple[str, ...]:
+        """Topics published slower than every sample (one message per own period)."""
+        return tuple(k for k in self.diagram.vector_topics if self.topic_ratio(k) > 1)
 
 
 #: Group of the entry points that declare diagrams (``name = module:DIAGRAM``): each
@@ -231,5 +374,5 @@ def check_block_params(scenario, file="--set") -> None:
                                   f"{have[k]!r})")
 
 
-__all__: Sequence[str] = ("Block", "Diagram", "diagrams", "diagram", "build_component",
+__all__: Sequence[str] = ("Block", "Diagram", "Schedule", "component_quantity", "diagrams", "diagram", "build_component",
                           "check_block_params", "GROUP")
