@@ -532,6 +532,20 @@ class Signal:
     def __len__(self) -> int:
         return len(self.t)
 
+    def held(self, t: np.ndarray) -> "Signal":
+        """The signal at the times ``t`` by zero-order hold: each value until the next sample.
+
+        A topic of a block slower than the base rate (the chapter-6 speed loop at
+        100 Hz in a 5 kHz run) carries one message per own period; this is its
+        per-sample array on another topic's time base (exactly what the fused
+        loop's port held).  Times before the first sample get the first value.
+        """
+        t = np.asarray(t, dtype=np.float64)
+        if len(self.t) == 0:
+            return Signal(t, np.full((len(t), len(self.names)), np.nan), self.names)
+        i = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 1)
+        return Signal(t, self.values[i], self.names)
+
 
 @dataclass
 class Run:

@@ -197,6 +197,7 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
     from windftc_interfaces.diagram import diagram as _diagram
 
     dia = _diagram(sc.diagram)
+    sched = dia.schedule(sc.dt, scenario=sc)
     nodes = tuple((b.name, b.module) for b in dia.start_order())
     readers = {b.name: dia.expected_readers(b.name) for b in dia.blocks}
     plants = [b.name for b in dia.blocks if b.update_inputs]
@@ -240,6 +241,8 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
         recorder = spawn("recorder", [python, "-m", "windftc.record", str(bagdir),
                                       "--wait-for", "clock", *dia.vector_topics,
                                       "--dt", repr(sc.dt), "--topics", *dia.recorded_topics(),
+                                      *(a for k in sched.held_topics()
+                                        for a in ("--period", f"{k}={sched.topic_ratio(k) * sc.dt!r}")),
                                       *(("applied", "supervisor_command") if wall else ())])
         if foxglove is not None:
             spawn("foxglove", [python, "-m", "windftc.foxglove_bridge", "--scenario", str(scen),
@@ -334,12 +337,18 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
     if not interrupted:
         # wall clock: the plant's own outputs are complete; commands may miss periods
         run.incomplete = check_complete(bagdir, sc.n_steps + 1, dia.block(plant_name).outputs
-                                        if wall else dia.vector_topics)
+                                        if wall else dia.vector_topics,
+                                        {k: sched.samples(k, sc.n_steps) for k in dia.vector_topics})
     return run
 
 
-def check_complete(bagdir: Path, expected: int, topics=VECTOR_TOPICS) -> List[str]:
-    """Topics whose sample count differs from ``expected`` (empty list: complete)."""
+def check_complete(bagdir: Path, expected: int, topics=VECTOR_TOPICS,
+                   counts_by_key: Optional[Dict[str, int]] = None) -> List[str]:
+    """Topics whose sample count differs from ``expected`` (empty list: complete).
+
+    ``counts_by_key``: the expected count of topics that differ (a held topic of a
+    slower block carries one message per its period, :meth:`Schedule.samples`).
+    """
     from windftc_interfaces.contract import TOPICS
 
     try:
@@ -351,6 +360,7 @@ def check_complete(bagdir: Path, expected: int, topics=VECTOR_TOPICS) -> List[st
     bad = []
     for key in ("clock", *topics):
         got = counts.get(TOPICS[key].name, 0)
-        if got != expected:
-            bad.append(f"{TOPICS[key].name}: {got} of {expected}")
+        want = (counts_by_key or {}).get(key, expected)
+        if got != want:
+            bad.append(f"{TOPICS[key].name}: {got} of {want}")
     return bad

@@ -59,7 +59,8 @@ def msg_class(msg_type: str):
 class Recorder(Node):
     def __init__(self, bagdir: Path, keys: Sequence[str] = RECORDED,
                  wait_for: Sequence[str] = (), snapshots: Optional[dict] = None,
-                 idle_close: float = 1.0, dt: Optional[float] = None):
+                 idle_close: float = 1.0, dt: Optional[float] = None,
+                 periods: Optional[Dict[str, float]] = None):
         super().__init__("windftc_recorder")
         topics = [TOPICS[k] for k in keys]
         # zstd chunks, as the in-process runner: BagWriter.write sustains ~0.8 M msg/s
@@ -84,6 +85,8 @@ class Recorder(Node):
             guard = StampGuard(1.0 / t.rate_hz if t.rate_hz > 0 else 0.0) if stamped else None
             if guard is not None and dt:
                 guard.widen(dt)
+            if guard is not None and (periods or {}).get(t.key):
+                guard.widen(periods[t.key])  # a held topic: one message per its block's period
             holder: list = []
             self.subs[t.key] = self.create_subscription(
                 msg_class(t.msg_type), t.name, self._make_cb(t.name, guard, t.key == "clock", holder),
@@ -97,6 +100,10 @@ class Recorder(Node):
         self._matched_at: Optional[float] = None
         self._progress_topics = [TOPICS[k].name for k in wait_for
                                  if TOPICS[k].msg_type in _STAMPED]
+        # a held topic's last message covers the samples up to its next one
+        base_ns = int(round((dt or 0.0) * 1e9))
+        self._covers_ns = {TOPICS[k].name: max(0, int(round(p * 1e9)) - base_ns)
+                           for k, p in (periods or {}).items() if k in TOPICS}
         self.progress_pub = self.create_publisher(Clock, TOPICS["recorder_progress"].name,
                                                   qos_profile(TOPICS["recorder_progress"].qos))
         self._ready = False
@@ -152,9 +159,9 @@ class Recorder(Node):
             else:
                 self._matched_at = None
         if self._progress_topics and all(n in self.last_ns for n in self._progress_topics):
-            oldest = min(self.last_ns[n] for n in self._progress_topics)
-            self.progress_pub.publish(cdr.encode_clock(oldest * 1e-9))
             newest = max(self.last_ns[n] for n in self._progress_topics)
+            oldest = min(self._covered(n, newest) for n in self._progress_topics)
+            self.progress_pub.publish(cdr.encode_clock(oldest * 1e-9))
             if (oldest, newest) != self._progress_written:
                 # for the launcher (no ROS there): how far the slowest topic is behind
                 self._progress_written = (oldest, newest)
@@ -165,12 +172,20 @@ class Recorder(Node):
             # Quiet after 'done'.  A sample the transport dropped under load is repaired by
             # the reliable protocol only at the writer's next heartbeat (seconds): while the
             # stamped topics do not all end at the same sample, wait (at most STRAGGLER_WAIT).
-            ends = {self.last_ns.get(n) for n in self._progress_topics}
+            newest = max((self.last_ns[n] for n in self._progress_topics if n in self.last_ns),
+                         default=None)
+            ends = {None if n not in self.last_ns else self._covered(n, newest)
+                    for n in self._progress_topics}
             if len(ends) > 1 and time.monotonic() - self._done_at < STRAGGLER_WAIT:
                 return
             from windftc_interfaces.fastspin import request_stop
 
             request_stop()  # main() closes the bag outside any callback
+
+    def _covered(self, name: str, newest: int) -> int:
+        """Last sample (ns) topic ``name`` has delivered: its last stamp, or for a held topic
+        the samples its last message holds (up to ``newest``)."""
+        return min(self.last_ns[name] + self._covers_ns.get(name, 0), newest)
 
     def close(self) -> Path:
         path = self.writer.close()
@@ -194,6 +209,9 @@ def main(argv=None) -> int:
                     help="topic keys that must have a publisher before 'ready' is announced")
     ap.add_argument("--dt", type=float, help="the run's sample time (s), if longer than the "
                     "topics' contract periods: stamps advance by it")
+    ap.add_argument("--period", action="append", default=[], metavar="KEY=SECONDS",
+                    help="a topic published once per SECONDS (a block slower than --dt): its "
+                    "stamps advance by that")
     ap.add_argument("--snapshot", action="append", default=[], metavar="FILE",
                     help="YAML file copied beside the bag (scenario, params, run info)")
     args, ros_args = ap.parse_known_args(argv)
@@ -213,7 +231,14 @@ def main(argv=None) -> int:
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    node = Recorder(args.bagdir, args.topics, args.wait_for, snaps, dt=args.dt)
+    periods = {}
+    for item in args.period:
+        key, _, sec = item.partition("=")
+        try:
+            periods[key] = float(sec)
+        except ValueError:
+            ap.error(f"--period {item!r}: expected KEY=SECONDS")
+    node = Recorder(args.bagdir, args.topics, args.wait_for, snaps, dt=args.dt, periods=periods)
     try:
         spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):

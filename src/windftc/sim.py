@@ -88,11 +88,23 @@ class SimResult:
 
 
 def _write_chunk(writer: BagWriter, times: np.ndarray, rec: Dict[str, np.ndarray],
-                 topics: Sequence[str]) -> None:
-    """Write one chunk: /clock then every vector topic, sample by sample in time order."""
+                 topics: Sequence[str], k0: int = 0, ratios: Optional[Mapping[str, int]] = None) -> None:
+    """Write one chunk (samples ``k0..``): /clock then every vector topic, in time order.
+
+    A held topic (``ratios[key] = n > 1``, its producer's schedule ratio) gets the
+    samples ``k % n == 0`` only: one message per own period, as its node publishes.
+    """
+    ratios = ratios or {}
+    ks = np.arange(k0, k0 + len(times))
+    every = [k for k in topics if ratios.get(k, 1) == 1]
+    held = [k for k in topics if ratios.get(k, 1) != 1]
     bulk = getattr(writer, "write_arrays", None)
     if bulk is not None:
-        bulk(times, {k: rec[k] for k in topics}, clock=True)
+        bulk(times, {k: rec[k] for k in every}, clock=True)
+        for k in held:
+            m = ks % ratios[k] == 0
+            if np.any(m):
+                bulk(times[m], {k: rec[k][m]}, clock=False)
         return
     enc = {k: cdr.codec(TOPICS[k].channel_names).encode for k in topics}
     names = {k: TOPICS[k].name for k in topics}
@@ -102,7 +114,8 @@ def _write_chunk(writer: BagWriter, times: np.ndarray, rec: Dict[str, np.ndarray
         ns = cdr.time_ns(*cdr.split_time(t))
         writer.write(clock, ns, cdr.encode_clock(t))
         for k in topics:
-            writer.write(names[k], ns, enc[k](t, rec[k][i]))
+            if (k0 + i) % ratios.get(k, 1) == 0:
+                writer.write(names[k], ns, enc[k](t, rec[k][i]))
 
 
 def simulate(sc: Scenario, *, writer: Optional[BagWriter] = None, keep: Sequence[str] = STEP_TOPICS,
@@ -116,7 +129,9 @@ def simulate(sc: Scenario, *, writer: Optional[BagWriter] = None, keep: Sequence
     ----------
     writer : BagWriter, optional
         Record every topic (same bytes and topics as the graph's recorder).
-    keep : topic keys whose samples are returned as arrays (empty for speed).
+    keep : topic keys whose samples are returned as arrays (empty for speed); every
+        sample, a held topic (a block slower than the base rate) as its zero-order hold.
+        A bag gets a held topic's own samples only (one message per its period).
     progress : callback ``(k, n)`` called after every chunk.
     components : prebuilt components by block name (e.g. with a tuned pitch law).
     overrides : factory keyword arguments per block (see :func:`build_components`).
@@ -131,7 +146,9 @@ def simulate(sc: Scenario, *, writer: Optional[BagWriter] = None, keep: Sequence
     times = sample_times(sc)
     topics = dia.vector_topics
     record = tuple(topics) if writer is not None else tuple(k for k in topics if k in keep)
-    loop = FusedLoop(dia, comps, times, record, prune=prune)
+    loop = FusedLoop(dia, comps, times, record, prune=prune,
+                     schedule=dia.schedule(sc.dt, comps))
+    ratios = {k: loop.schedule.topic_ratio(k) for k in topics}
     n = sc.n_steps
     store: Dict[str, list] = {k: [] for k in keep}
     interrupted = False
@@ -142,7 +159,7 @@ def simulate(sc: Scenario, *, writer: Optional[BagWriter] = None, keep: Sequence
             rec = loop.run_chunk(chunk)
             tk = times[k0:loop.k]
             if writer is not None:
-                _write_chunk(writer, tk, rec, topics)
+                _write_chunk(writer, tk, rec, topics, k0, ratios)
             for k in keep:
                 store[k].append(rec[k])
             if progress is not None:

@@ -299,9 +299,9 @@ TOPICS.update({t.key: t for t in (
 
 # ---- chapter 6 (issue 9) ----
 # The 1.5 MW DFIG of thesis chapter 6 (docs/ch6.md): rotor-side current loop at
-# 5 kHz (dt = 2e-4 s), speed loop at 100 Hz.  Every port is published once per
-# current-loop sample (the diagram runs at 5 kHz); the 100 Hz ports hold their
-# value between updates.  Motor convention, power-invariant synchronous dq frame
+# 5 kHz (dt = 2e-4 s), speed loop at 100 Hz.  Each port is published once per
+# sample of its block (the diagram's schedule): the 100 Hz ports once per 10 ms,
+# a reader holding the last value in between.  Motor convention, power-invariant synchronous dq frame
 # (docs/ch6.md): P_s, Q_s are absorbed by the stator (< 0 when generating).
 _CH6_RATE = 5000.0
 _CH6_SPEED_RATE = 100.0
@@ -357,20 +357,21 @@ TOPICS.update({
                          Channel("s_1", "A", "sliding surface S_1 (i_dr loop, eq. 6-19)"),
                          Channel("s_2", "A", "sliding surface S_2 (i_qr loop, eq. 6-19)"))),
         _t("dfig_current_ref", f"{NS}/dfig/cmd/current_ref", JOINT_STATE, "dfig_speed_controller",
-           "rotor-current references of the speed loop (updated at 100 Hz, held between)",
+           "rotor-current references of the speed loop (one message per 100 Hz step, held between)",
            _CH6_SPEED_RATE, QOS_CONTROL, (
                Channel("i_dr_ref", "A", "i_dr reference (Q_s = 0, eq. 6-18)", -_I_HI, _I_HI),
                Channel("i_qr_ref", "A", "i_qr reference (eq. 6-17)", -_I_HI, _I_HI),
                Channel("t_em_ref", NM, "electromagnetic torque reference (eq. 6-37)", -_TAU_G_HI, _TAU_G_HI),
                Channel("s_3", RADS, "sliding surface S_3 of the speed loop (eq. 6-35)"))),
         _t("dfig_speed_ref", f"{NS}/dfig/speed_ref", JOINT_STATE, "dfig_aero",
-           "MPPT speed reference and load-torque estimate (updated at 100 Hz, held between)",
+           "MPPT speed reference and load-torque estimate (one message per 100 Hz step, held between)",
            _CH6_SPEED_RATE, QOS_CONTROL, (
                Channel("omega_ref", RADS, "generator speed reference lambda_opt v N_GB / R (low-passed)",
                        -50.0, _OMEGA_G_HI),
                Channel("t_load_hat", NM, "load torque estimate T_r (motor convention)", -_TAU_G_HI, _TAU_G_HI))),
         _t("dfig_load", f"{NS}/dfig/load", JOINT_STATE, "dfig_aero",
-           "load torque on the generator shaft T_r = -T_aero/N_GB (motor convention)", _CH6_RATE,
+           "load torque on the generator shaft T_r = -T_aero/N_GB (motor convention; one message "
+           "per 100 Hz step, held between)", _CH6_SPEED_RATE,
            QOS_CONTROL, (Channel("t_load", NM, "load torque T_r", -_TAU_G_HI, _TAU_G_HI),)),
     )
 })

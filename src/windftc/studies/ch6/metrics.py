@@ -89,7 +89,9 @@ def run_label(run) -> str:
 def compute_metrics_ch6(run, settle: float = SETTLE) -> Dict[str, Any]:
     """The chapter-6 metrics of one run (see the module docstring); plain JSON-able dict."""
     raw, est = run.signals["dfig_raw"], run.signals["dfig_current_est"]
-    vr, cref, sref = run.signals["dfig_rotor_voltage"], run.signals["dfig_current_ref"], run.signals["dfig_speed_ref"]
+    vr = run.signals["dfig_rotor_voltage"]
+    # the 100 Hz topics carry one message per speed-loop period: held onto the 5 kHz samples
+    cref, sref = (run.signals[k].held(raw.t) for k in ("dfig_current_ref", "dfig_speed_ref"))
     t = raw.t
     n = min(len(t), len(est.t), len(vr.t), len(cref.t), len(sref.t))
     t = t[:n]

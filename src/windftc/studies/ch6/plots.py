@@ -32,7 +32,8 @@ def make_plots_ch6(run, outdir, max_points: int = DEFAULT_MAX_POINTS) -> List[Pa
     fig, (a1, a2) = new_figure(2)
     trace(a1, raw.t, raw["omega_r"], "Omega (generator shaft)", max_points=mp)
     trace(a1, sref.t, sref["omega_ref"], "Omega_ref (MPPT)", max_points=mp, ls="--")
-    trace(a2, raw.t, raw["omega_r"] - sref["omega_ref"], "Omega - Omega_ref", max_points=mp)
+    trace(a2, raw.t, raw["omega_r"] - sref.held(raw.t)["omega_ref"], "Omega - Omega_ref",
+          max_points=mp)
     a1.set_ylabel("rad/s")
     a2.set_ylabel("error (rad/s)")
     for a in (a1, a2):

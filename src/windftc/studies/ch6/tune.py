@@ -147,7 +147,8 @@ def run_objective(run) -> Tuple[float, Dict[str, float]]:
     from .metrics import compute_metrics_ch6
 
     sig = run.signals
-    vr, cref = sig["dfig_rotor_voltage"], sig["dfig_current_ref"]
+    vr = sig["dfig_rotor_voltage"]
+    cref = sig["dfig_current_ref"].held(vr.t)  # 100 Hz: one message per speed-loop period in a bag
     for k in RECORD:
         if not np.all(np.isfinite(sig[k].values)):
             return DIVERGED, {}
