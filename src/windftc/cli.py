@@ -29,14 +29,26 @@ class Progress:
         self.t0 = time.monotonic()
         self.tty = sys.stderr.isatty()
         self._last_decile = -1
+        #: (monotonic time, sample) of the first and the latest call: the stepping span
+        self.first = self.latest = None
+
+    def stepping_rtf(self) -> float:
+        """Real-time factor between the first and the latest progress report (start-up excluded)."""
+        if self.first is None or self.latest is None or self.latest[0] <= self.first[0]:
+            return float("nan")
+        return (self.latest[1] - self.first[1]) * self.dt / (self.latest[0] - self.first[0])
 
     def __call__(self, k: int, n: int) -> None:
+        now = time.monotonic()
+        if self.first is None:
+            self.first = (now, k)
+        self.latest = (now, k)
         frac = k / n if n else 1.0
         el = time.monotonic() - self.t0
         rtf = k * self.dt / el if el > 0 else 0.0
         eta = el * (1 - frac) / frac if frac > 0 else float("nan")
         msg = (f"{self.label}: t={k * self.dt:7.1f}/{n * self.dt:.0f} s {100 * frac:5.1f}% "
-               f"{rtf:6.1f}x real time, eta {eta:5.0f} s")
+               f"{rtf:6.3g}x real time, eta {eta:5.0f} s")
         if self.tty:
             sys.stderr.write("\r" + msg)
             if k >= n:
@@ -186,11 +198,13 @@ def cmd_run(args) -> int:
     fox = (args.foxglove_host, args.foxglove_port) if args.foxglove else None
     if fox:
         print(f"foxglove: ws://{fox[0]}:{fox[1]} (layout docs/foxglove/windftc.json)", file=sys.stderr)
-    run = run_graph(sc, bagdir, params_snapshot(sc, node_params), progress=Progress("graph", sc.dt), foxglove=fox,
+    prog = Progress("graph", sc.dt)
+    run = run_graph(sc, bagdir, params_snapshot(sc, node_params), progress=prog, foxglove=fox,
                     node_args=node_args, timeout=args.timeout, clock=args.clock)
     print(f"bag: {run.bag}")
     print(f"steps: {run.steps}  wall: {run.wall_time:.1f} s  "
-          f"real-time factor: {run.steps * sc.dt / max(run.wall_time, 1e-9):.1f}x")
+          f"real-time factor: {run.steps * sc.dt / max(run.wall_time, 1e-9):.3g}x "
+          f"({prog.stepping_rtf():.3g}x while stepping)")
     if run.interrupted:
         print("interrupted: the bag holds the samples up to the interruption", file=sys.stderr)
         return 130
@@ -221,7 +235,7 @@ def cmd_sim(args) -> int:
     finally:
         if writer is not None:
             writer.close()
-    print(f"steps: {res.steps}  wall: {res.wall_time:.1f} s  real-time factor: {res.realtime_factor:.1f}x")
+    print(f"steps: {res.steps}  wall: {res.wall_time:.1f} s  real-time factor: {res.realtime_factor:.3g}x")
     if writer is not None:
         print(f"bag: {writer.dir}")
         if args.report and not res.interrupted:

@@ -3,6 +3,9 @@
 Event-driven and bounded: 1 s of simulated time (5001 samples at the 5 kHz
 current-loop rate) of each chapter-6 configuration with F3 windows of all four
 kinds moved inside the run; every block is its own node process, lockstep.
+The speed controller and the aero block step at 100 Hz (the diagram's
+schedule): their topics carry 101 messages, at the samples ``k % 50 == 0``, and
+held onto the 5 kHz stamps they are the in-process ports at every sample.
 """
 from __future__ import annotations
 
@@ -34,11 +37,15 @@ def test_ch6_graph_equals_in_process(tmp_path, kind):
     sc = load_scenario(bag / "scenario.yaml")
     assert sc.diagram == "ch6" and len(sc.current_faults) == 4
     sim = simulate(sc, keep=CH6.vector_topics)
+    sched = CH6.schedule(sc.dt, scenario=sc)
+    assert set(sched.held_topics()) == {"dfig_load", "dfig_speed_ref", "dfig_current_ref"}
     for key in CH6.vector_topics:
         g, s = run.signals[key], sim.signals[key]
-        assert len(g) == 5001, key
-        assert np.array_equal(g.t, s.t), key
-        assert np.array_equal(g.values, s.values), key
+        n = sched.topic_ratio(key)
+        assert len(g) == 5000 // n + 1, key
+        assert np.array_equal(g.t, s.t[::n]), key
+        assert np.array_equal(g.values, s.values[::n]), key
+        assert np.array_equal(g.held(s.t).values, s.values), key  # ZOH == the fused loop's ports
     # the faults are live and isolated on the right axis
     fs, est = run.signals["dfig_fault_state"], run.signals["dfig_current_est"]
     assert fs["f_i_qr"].max() == 1.0 and fs["f_i_dr"].max() == 1.0

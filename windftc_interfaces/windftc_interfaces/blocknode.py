@@ -10,7 +10,12 @@ block answers ``t_k``, and the plant advances once its update inputs are in.
 * A repeated sample (a re-send after a loss) republishes the cached outputs
   without stepping again; an older one is ignored; so the component's state
   is the in-process state whatever the middleware does.
-* Time is the inputs' stamp.  The component steps once per period ``dt`` of
+* **Rates** (:meth:`~.diagram.Diagram.schedule`): a block slower than the
+  base rate (ratio ``n``) steps only on its own samples ``k % n == 0`` and
+  drops every other message on arrival; an input from a slower block is
+  waited for only on the samples its producer steps, its last value held in
+  between (:class:`~.lockstep.InputSets`), exactly as the fused loop holds it.
+* Time is the inputs' stamp.  The component steps once per own period of
   stamp time: a sample less than half a period after the last step is not
   stepped (a burst integrates nothing extra) and a gap of ``n`` periods steps
   it ``n`` times on the held inputs (up to ``max_catch_up``; a longer gap
@@ -39,6 +44,7 @@ import numpy as np
 from .blockparams import BlockParameters
 from .component import as_array
 from .contract import TOPICS
+from .lockstep import InputSets
 from .rosio import (HopTimer, VectorInput, VectorOutput, WindftcNode, qos_profile,
                     spin_node)
 
@@ -77,7 +83,11 @@ class BlockNode(WindftcNode):
         self.schema = self.parameters.schema
         self.component = self.parameters.component
         self.component.reset()
-        self.period_ns = int(round(float(sc.dt) * 1e9))
+        dia = diagram(sc.diagram)
+        self.schedule = dia.schedule(sc.dt, {block_name: self.component}, scenario=sc)
+        base_ns = int(round(float(sc.dt) * 1e9))
+        self.ratio = self.schedule.ratio(block_name)
+        self.period_ns = self.ratio * base_ns
         self.max_catch_up = int(self.declare_parameter("max_catch_up", 50).value)
         self.warm_up()
         # Output publishers only after the warm-up compiled the kernels: a graph waiting
@@ -87,15 +97,16 @@ class BlockNode(WindftcNode):
         self._expect = [int(n) for n in expect] + [0] * (len(self.outputs) - len(expect))
         self._ready = False
         self._stopping = False
-        self._pending: Dict[str, Dict[int, Tuple[float, ...]]] = {k: {} for k in self.block.inputs}
+        self._sets = InputSets(self.block.inputs, base_ns, self.ratio,
+                               {k: self.schedule.topic_ratio(k) for k in self.block.inputs})
         self._last_ns: Optional[int] = None
         self._step_ns: Optional[int] = None
         self._cache: Optional[Tuple[float, List[np.ndarray]]] = None
         self.stale = self.decimated = self.caught_up = self.steps = self.commands = 0
         self.timer = HopTimer()
         self.inputs = {k: VectorInput(self, k, self._make_cb(k)) for k in self.block.inputs}
-        for vin in self.inputs.values():  # stamps advance by the run's dt (StampGuard)
-            vin.guard.widen(sc.dt)
+        for key, vin in self.inputs.items():  # stamps advance by the producer's period (StampGuard)
+            vin.guard.widen(sc.dt * self.schedule.topic_ratio(key))
         self._ready_timer = self.create_timer(0.01, self._check_ready)
         self.add_on_set_parameters_callback(self.parameters.on_set)
         from std_msgs.msg import String
@@ -165,7 +176,7 @@ class BlockNode(WindftcNode):
         return self._ready
 
     def _make_cb(self, key: str) -> Callable:
-        pending = self._pending[key]
+        offer = self._sets.offer
 
         def cb(t, values, ok):
             if not ok or values is None:
@@ -177,8 +188,8 @@ class BlockNode(WindftcNode):
                 else:
                     self.stale += 1
                 return
-            pending[ns] = values
-            self._try_step()
+            if offer(key, ns, values):  # else: not one of this block's samples
+                self._try_step()
         return cb
 
     def input_resynced(self, vin, ns: int) -> None:
@@ -186,25 +197,17 @@ class BlockNode(WindftcNode):
         # partial sets and the stepping anchor of the old one, or every later sample
         # would be 'stale' (or 'not due yet').
         self._last_ns, self._step_ns, self._cache = None, None, None
-        for p in self._pending.values():
-            p.clear()
+        self._sets.clear()
 
     def _try_step(self) -> None:
         if not self._ready or self._stopping:
             return
         while True:
-            if self._pending:
-                common = set.intersection(*(set(p) for p in self._pending.values()))
-            else:
-                common = set()
-            if not common:
+            got = self._sets.pop()
+            if got is None:
                 return
-            ns = min(common)
-            vals = [as_array(self._pending[k].pop(ns)) for k in self.block.inputs]
-            for p in self._pending.values():  # older partial sets can never complete
-                for old in [s for s in p if s < ns]:
-                    del p[old]
-            self._step_at(ns, vals)
+            ns, vals = got
+            self._step_at(ns, [as_array(v) for v in vals])
 
     def _step_at(self, ns: int, vals: List[np.ndarray]) -> None:
         steps, per = 1, self.period_ns
@@ -247,6 +250,9 @@ class BlockNode(WindftcNode):
                "steps": str(self.steps), "stale samples ignored": str(self.stale),
                "burst samples not stepped": str(self.decimated),
                "periods caught up": str(self.caught_up), **self.timer.summary()}
+        if self.ratio != 1:
+            out["period"] = f"{self.period_ns * 1e-9:g} s ({self.ratio} samples)"
+            out["samples of other rates dropped"] = str(self._sets.not_own)
         if hasattr(self.component, "parse_command"):
             out["live commands"] = str(self.commands)
         return out

@@ -265,3 +265,54 @@ def encode_clock_many(times, out: Optional[np.ndarray] = None) -> np.ndarray:
     out[:, 0:4] = np.frombuffer(_HDR, np.uint8)
     out[:, 4:12] = _stamp_bytes(t, t.size)
     return out
+
+
+# ------------------------------------------------------------------ frames
+# ``std_msgs/msg/Float64MultiArray``: MultiArrayLayout layout (MultiArrayDimension[] dim
+# = {string label, uint32 size, uint32 stride}, uint32 data_offset), float64[] data.
+#: Labels of the two dimensions of a frame (docs/interfaces.md, "Frames").
+FRAME_LABELS = ("sample", "t+channels")
+
+
+def encode_frame(rows: np.ndarray) -> bytes:
+    """One frame message: ``rows`` (n, 1 + c) = [t (s), c channel values] per sample.
+
+    Row-major ``data``; ``dim[0]`` = (``sample``, n, n (1 + c)), ``dim[1]`` =
+    (``t+channels``, 1 + c, 1 + c), ``data_offset`` 0.
+    """
+    rows = np.ascontiguousarray(rows, dtype=np.float64)
+    n, w = rows.shape
+    out = bytearray(_HDR)
+    body = bytearray(_U32.pack(2))
+    for label, size, stride in ((FRAME_LABELS[0], n, n * w), (FRAME_LABELS[1], w, w)):
+        body += _cdr_string(label, len(body))
+        body += b"\x00" * _pad(len(body), 4) + struct.pack("<II", size, stride)
+    body += _U32.pack(0)  # data_offset
+    body += _U32.pack(n * w)
+    body += b"\x00" * _pad(len(body), 8)
+    body += rows.tobytes()
+    out += body
+    return bytes(out)
+
+
+def decode_frame(data: bytes) -> np.ndarray:
+    """The rows (n, 1 + c) of a frame message (see :func:`encode_frame`)."""
+    off = 4
+    (ndim,) = _U32.unpack_from(data, off)
+    off += 4
+    dims = []
+    for _ in range(ndim):
+        off += _pad(off - 4, 4)
+        (slen,) = _U32.unpack_from(data, off)
+        off += 4 + slen
+        off += _pad(off - 4, 4)
+        dims.append(struct.unpack_from("<II", data, off))
+        off += 8
+    off += _pad(off - 4, 4) + 4  # data_offset
+    (count,) = _U32.unpack_from(data, off)
+    off += 4
+    off += _pad(off - 4, 8)
+    vals = np.frombuffer(data, dtype="<f8", count=count, offset=off)
+    if ndim != 2 or dims[0][0] * dims[1][0] != count:
+        raise ValueError(f"not a windftc frame: dims {dims}, {count} values")
+    return vals.reshape(dims[0][0], dims[1][0]).copy()

@@ -51,6 +51,7 @@ from windftc_interfaces.contract import TOPICS
 from windftc_interfaces.blockparams import BlockParameters
 from windftc_interfaces.config import ConfigError
 from windftc_interfaces.diagram import diagram
+from windftc_interfaces.lockstep import InputSets
 from windftc_interfaces.rosio import (ClockOutput, VectorInput, VectorOutput, WindftcNode,
                                       declare_schema, qos_profile, spin_node, string_msg,
                                       string_publisher)
@@ -113,12 +114,17 @@ class PlantNode(WindftcNode):
         self.out_raw = self.outputs[0]
         self.status = string_publisher(self, "run_status")
         self.in_keys = self.block.update_inputs
-        self._pending = {key: {} for key in self.in_keys}
+        # lockstep at the diagram's rates: a command of a slower block (the ch6 aero load at
+        # 100 Hz) is waited for on its own samples only and held in between
+        sched = dia.schedule(sc.dt, {self.block.name: self.plant}, scenario=sc)
+        self._in_ratio = {key: sched.topic_ratio(key) for key in self.in_keys}
+        self._sets = InputSets(self.in_keys, int(round(sc.dt * 1e9)), 1, self._in_ratio)
+        self._pending = self._sets.pending
         self._latest = {key: None for key in self.in_keys}
         self._latest_t = {key: None for key in self.in_keys}
         self.inputs = {key: VectorInput(self, key, self._make_cb(key)) for key in self.in_keys}
-        for vin in self.inputs.values():  # commands advance by the run's dt (StampGuard)
-            vin.guard.widen(self.dt)
+        for key, vin in self.inputs.items():  # commands advance by their block's period
+            vin.guard.widen(self.dt * self._in_ratio[key])
 
         # ------------------------------------------------------- supervisor
         sup = self.declare_parameter("supervisor", not self.lockstep).value
@@ -360,8 +366,6 @@ class PlantNode(WindftcNode):
         return list(self.inputs.values())
 
     def _make_cb(self, key):
-        pending = self._pending[key]
-
         def cb(t, values, ok):
             if not ok or values is None:
                 return  # rejected (counted by VectorInput): fills no slot, changes nothing
@@ -371,7 +375,7 @@ class PlantNode(WindftcNode):
             if self.done or not self.started:
                 return
             if self.lockstep:
-                pending[ns] = values
+                self._sets.offer(key, ns, values)
                 self._advance()
             elif self.k in self._sample_wall and abs(t - self.plant.t) < 0.5 * self.dt:
                 if all(self._latest_t[k] is not None and abs(self._latest_t[k] - t) < 0.5 * self.dt
@@ -382,15 +386,12 @@ class PlantNode(WindftcNode):
     def _advance(self) -> None:
         now = self._ns()
         while not self.done:
-            if not all(now in self._pending[k] for k in self.in_keys):
+            if not self._sets.complete(now):
                 return
             if self._recorded_k is not None and self.k - self._recorded_k > self.max_lead:
                 self.throttled += 1
                 return  # resumed by _on_recorded
-            vals = [self._pending[k].pop(now) for k in self.in_keys]
-            for k in self.in_keys:  # drop anything older (never used)
-                for old in [s for s in self._pending[k] if s < now]:
-                    del self._pending[k][old]
+            vals = self._sets.take(now)  # held commands of slower blocks included
             if self.supervisor is not None:
                 vals = self._supervise(vals, {k: 0 for k in self.in_keys})
             self._update(*vals)
@@ -410,7 +411,8 @@ class PlantNode(WindftcNode):
         self._stuck_ticks += 1
         if self._stuck_ticks >= self._next_resend:
             self.retransmits += 1
-            missing = [self.inputs[k].name for k in self.in_keys if self._ns() not in self._pending[k]]
+            missing = [self.inputs[k].name for k in self._sets.required(self._ns())
+                       if self._ns() not in self._pending[k]]
             self.get_logger().warning(
                 f"no {', '.join(missing)} for t={self.plant.t:.2f} s in "
                 f"{self._stuck_ticks * self.retransmit_timeout:.2f} s: re-sending the sample",
