@@ -171,7 +171,8 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
               timeout: Optional[float] = None,
               foxglove: Optional[Tuple[str, int]] = None, clock: str = "sim",
               plant_params: Optional[dict] = None,
-              startup_timeout: Optional[float] = STARTUP_TIMEOUT) -> GraphRun:
+              startup_timeout: Optional[float] = STARTUP_TIMEOUT,
+              placement: str = "separate") -> GraphRun:
     """Run ``sc`` through the node graph, recording into ``bagdir``.
 
     Parameters
@@ -189,6 +190,10 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
     plant_params : extra ROS parameters of the plant (e.g. ``{"realtime_factor": 2.0}``).
     startup_timeout : wall-clock limit (s) for the plant's first sample; the run fails with
         what the plant still waits for (e.g. the recorder's 'ready').  None: no limit.
+    placement : ``separate`` (every block its own process), ``default`` (the diagram's
+        default placement) or another placement the diagram declares: the blocks of a
+        container share one process (:mod:`windftc.container`), their fast ports
+        published as frames that the recorder expands into per-sample messages.
     """
     if clock not in ("sim", "wall"):
         raise ValueError(f"clock must be 'sim' or 'wall', not {clock!r}")
@@ -198,11 +203,44 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
 
     dia = _diagram(sc.diagram)
     sched = dia.schedule(sc.dt, scenario=sc)
-    nodes = tuple((b.name, b.module) for b in dia.start_order())
-    readers = {b.name: dia.expected_readers(b.name) for b in dia.blocks}
     plants = [b.name for b in dia.blocks if b.update_inputs]
     plant_name = plants[0] if plants else "plant"
-    info = run_info(sc, "graph-wallclock" if wall else "graph-lockstep")
+    from windftc_interfaces.config import ConfigError
+
+    try:
+        procs_of = dia.processes(placement)
+    except KeyError as exc:
+        raise ConfigError("--placement", placement, str(exc.args[0])) from None
+    if wall and any(len(g) > 1 for g in procs_of):
+        raise ConfigError("--placement", placement, "a container runs lockstep only (--clock sim); "
+                          "use --placement separate with --clock wall")
+    from .container import Plan
+
+    plans = {g: Plan(dia, sched, g) for g in procs_of if len(g) > 1}
+    framed = tuple(k for p in plans.values() for k in p.framed)
+    clock_frames = next((p.plant.outputs[0] for p in plans.values() if p.clock_framed), None)
+    proc_of = {name: i for i, g in enumerate(procs_of) for name in g}
+    # one subscription per reading process (a container subscribes once per input)
+    readers = {b.name: [len({proc_of[r] for r in dia.readers(k) if proc_of[r] != proc_of[b.name]})
+                        + int(k not in framed) for k in b.outputs] for b in dia.blocks}
+    nodes = []
+    for g in procs_of:
+        if len(g) == 1:
+            nodes.append((g[0], ["-m", dia.block(g[0]).module]))
+        else:
+            name = plant_name if plant_name in g else "container_" + g[0]
+            nodes.append((name, ["-m", "windftc.container", "--blocks", *g]))
+    hosted_args: Dict[str, dict] = {}
+    for g in procs_of:
+        if len(g) > 1:
+            for name in g:  # '-p name:=value' of a hosted block: into its own section of the file
+                items = (node_args or {}).get(name, [])
+                for flag, item in zip(items[::2], items[1::2]):
+                    if flag == "-p" and ":=" in item:
+                        k, _, v = item.partition(":=")
+                        hosted_args.setdefault(name, {})[k] = yaml.safe_load(v)
+    info = run_info(sc, "graph-wallclock" if wall else "graph-lockstep",
+                    {"placement": placement, "processes": [list(g) for g in procs_of]})
     scen = write_snapshots(bagdir, sc, params, info)
     logs = bagdir / "logs"
     logs.mkdir(exist_ok=True)
@@ -219,6 +257,13 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
             **{f"/{node}": {"ros__parameters": {"expect_subscribers": counts, "exit_on_done": False}}
                for node, counts in readers.items() if node != plant_name},
         }, fh, sort_keys=False)
+    if hosted_args:
+        with open(ros_params) as fh:
+            data = yaml.safe_load(fh)
+        for name, vals in hosted_args.items():
+            data.setdefault(f"/{name}", {"ros__parameters": {}})["ros__parameters"].update(vals)
+        with open(ros_params, "w") as fh:
+            yaml.safe_dump(data, fh, sort_keys=False)
     env = dict(os.environ)
     env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
     env["PYTHONUNBUFFERED"] = "1"
@@ -243,13 +288,15 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
                                       "--dt", repr(sc.dt), "--topics", *dia.recorded_topics(),
                                       *(a for k in sched.held_topics()
                                         for a in ("--period", f"{k}={sched.topic_ratio(k) * sc.dt!r}")),
+                                      *(("--framed", *framed) if framed else ()),
+                                      *(("--clock-frames", clock_frames) if clock_frames else ()),
                                       *(("applied", "supervisor_command") if wall else ())])
         if foxglove is not None:
             spawn("foxglove", [python, "-m", "windftc.foxglove_bridge", "--scenario", str(scen),
                                "--host", foxglove[0], "--port", str(foxglove[1])])
-        for name, module in nodes:
-            argv = [python, "-m", module, "--ros-args", "--params-file", str(ros_params),
-                    *(node_args or {}).get(name, [])]
+        for name, how in nodes:
+            own = [] if "windftc.container" in how else (node_args or {}).get(name, [])
+            argv = [python, *how, "--ros-args", "--params-file", str(ros_params), *own]
             spawn(name, argv, stdout=subprocess.PIPE if name == plant_name else None)
         plant = procs[plant_name]
         lines: "queue.Queue[Optional[str]]" = queue.Queue()

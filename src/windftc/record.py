@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 from typing import Dict, Optional, Sequence
 
+import numpy as np
 import rclpy
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -60,7 +61,8 @@ class Recorder(Node):
     def __init__(self, bagdir: Path, keys: Sequence[str] = RECORDED,
                  wait_for: Sequence[str] = (), snapshots: Optional[dict] = None,
                  idle_close: float = 1.0, dt: Optional[float] = None,
-                 periods: Optional[Dict[str, float]] = None):
+                 periods: Optional[Dict[str, float]] = None, framed: Sequence[str] = (),
+                 clock_frames: Optional[str] = None):
         super().__init__("windftc_recorder")
         topics = [TOPICS[k] for k in keys]
         # zstd chunks, as the in-process runner: BagWriter.write sustains ~0.8 M msg/s
@@ -80,7 +82,12 @@ class Recorder(Node):
         self._last_msg = time.monotonic()
         self.idle_close = idle_close
         self.subs = {}
+        self.framed = tuple(framed)
+        self.clock_frames = clock_frames
+        self.frames = 0
         for t in topics:
+            if t.key in self.framed or (t.key == "clock" and clock_frames):
+                continue  # written from the frames (below)
             stamped = t.msg_type in _STAMPED
             guard = StampGuard(1.0 / t.rate_hz if t.rate_hz > 0 else 0.0) if stamped else None
             if guard is not None and dt:
@@ -92,6 +99,14 @@ class Recorder(Node):
                 msg_class(t.msg_type), t.name, self._make_cb(t.name, guard, t.key == "clock", holder),
                 qos_profile(t.qos), raw=True)
             holder.append(self.subs[t.key])
+        from std_msgs.msg import Float64MultiArray
+
+        from windftc_interfaces.contract import frame_topic
+
+        for key in self.framed:
+            self.subs[key] = self.create_subscription(
+                Float64MultiArray, frame_topic(key), self._make_frame_cb(key),
+                qos_profile(TOPICS[key].qos), raw=True)
         self.create_subscription(String, TOPICS["run_status"].name, self._on_status,
                                  qos_profile(TOPICS["run_status"].qos))
         self.ready_pub = self.create_publisher(String, TOPICS["recorder_ready"].name,
@@ -140,6 +155,45 @@ class Recorder(Node):
             else:
                 ns = self.clock_ns
             write(name, ns, data)
+        return cb
+
+    def _make_frame_cb(self, key: str):
+        """Frames of ``key`` (a container's fast port): every row becomes the sample's own
+        contract message, byte for byte what a node publishing it would have sent."""
+        write = self.writer.write
+        name = TOPICS[key].name
+        names = TOPICS[key].channel_names
+        clock = TOPICS["clock"].name if key == self.clock_frames else None
+        last = self.last_ns
+
+        def cb(data: bytes) -> None:
+            self.received += 1
+            self._last_msg = time.monotonic()
+            try:
+                rows = cdr.decode_frame(data)
+            except (ValueError, struct.error) as exc:
+                self.bad_stamps[name] = self.bad_stamps.get(name, 0) + 1
+                self.get_logger().warning(f"{name}: undecodable frame ({exc}): not written",
+                                          throttle_duration_sec=2.0)
+                return
+            ns = cdr.time_ns_many(rows[:, 0])
+            keep = ns > last.get(name, -1)  # a re-sent frame: its rows are written once
+            self.duplicates += int(np.count_nonzero(~keep))
+            if not np.any(keep):
+                return
+            rows, ns = rows[keep], ns[keep]
+            msgs = cdr.encode_joint_state_many(names, rows[:, 0], rows[:, 1:])
+            clocks = cdr.encode_clock_many(rows[:, 0]) if clock else None
+            for i in range(len(ns)):
+                n_i = int(ns[i])
+                if clock:
+                    write(clock, n_i, clocks[i].tobytes())
+                    self.clock_ns = n_i
+                write(name, n_i, msgs[i].tobytes())
+            last[name] = int(ns[-1])
+            if clock:
+                last[clock] = int(ns[-1])
+            self.frames += 1
         return cb
 
     def _on_status(self, msg: String) -> None:
@@ -212,6 +266,11 @@ def main(argv=None) -> int:
     ap.add_argument("--period", action="append", default=[], metavar="KEY=SECONDS",
                     help="a topic published once per SECONDS (a block slower than --dt): its "
                     "stamps advance by that")
+    ap.add_argument("--framed", nargs="*", default=[], metavar="KEY",
+                    help="topics published as frames (<topic>/frames, a container's fast ports): "
+                    "every row is written as the sample's own message")
+    ap.add_argument("--clock-frames", metavar="KEY",
+                    help="write /clock from the rows of this framed topic (not from /clock)")
     ap.add_argument("--snapshot", action="append", default=[], metavar="FILE",
                     help="YAML file copied beside the bag (scenario, params, run info)")
     args, ros_args = ap.parse_known_args(argv)
@@ -238,7 +297,8 @@ def main(argv=None) -> int:
             periods[key] = float(sec)
         except ValueError:
             ap.error(f"--period {item!r}: expected KEY=SECONDS")
-    node = Recorder(args.bagdir, args.topics, args.wait_for, snaps, dt=args.dt, periods=periods)
+    node = Recorder(args.bagdir, args.topics, args.wait_for, snaps, dt=args.dt, periods=periods,
+                    framed=args.framed, clock_frames=args.clock_frames)
     try:
         spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):

@@ -81,4 +81,8 @@ CH6 = Diagram("ch6", (
           "windftc_control.current_controller_node", "windftc_control.dfig_blocks:current_component",
           inputs=("dfig_current_ref", "dfig_current_est", "dfig_sensors"),
           outputs=("dfig_rotor_voltage",)),
-), default_scenario="thesis_ch6_ase")
+), default_scenario="thesis_ch6_ase",
+   # the 5 kHz electrical loop in one container (no process hop inside a 200 us period);
+   # the 100 Hz speed controller and aero block in their own processes
+   placements={"default": (("plant", "dfig_fault_injector", "dfig_current_observer",
+                            "dfig_current_controller"),)})

@@ -475,3 +475,23 @@ TOPICS.update({
                          "actively accommodated torque reference (equal to cmd_torque when off)",
                          1 / CONTROL_DT, QOS_CONTROL, TORQUE_CMD_CHANNELS),
 })
+
+
+# ---- frames (issue 17) ----
+#: Message type of a frame: several samples of one vector topic in one message.
+FRAME_MSG = "std_msgs/msg/Float64MultiArray"
+#: A port of a container faster than this is published as frames (the recorder cannot
+#: take one message per sample of a 5 kHz loop); slower ports one message per sample.
+FRAME_ABOVE_HZ = 1000.0
+
+
+def frame_topic(key: str) -> str:
+    """Name of the frame topic of vector topic ``key``: ``<topic>/frames``.
+
+    Layout (``windftc_interfaces.cdr.encode_frame``): ``data`` row-major, one row
+    per sample ``[t, c_0 .. c_{n-1}]``: ``t`` the sample's stamp in s (the
+    ``header.stamp`` the per-sample message would carry, exact to the ns), then
+    the topic's channels in contract order; ``layout.dim[0]`` = (``sample``,
+    rows, rows x (1 + n)), ``layout.dim[1]`` = (``t+channels``, 1 + n, 1 + n).
+    """
+    return TOPICS[key].name + "/frames"

@@ -103,6 +103,10 @@ class Diagram:
     blocks: Tuple[Block, ...]
     #: The scenario a block of this diagram runs when its executable is started bare.
     default_scenario: str = "thesis_ch4"
+    #: Named placements: each a tuple of containers (block-name tuples) sharing one process;
+    #: every block in no container runs in its own process.  ``default`` is what
+    #: ``windftc run`` uses; ``separate`` (every block its own process) always exists.
+    placements: Mapping[str, Tuple[Tuple[str, ...], ...]] = ()
 
     def __post_init__(self):
         seen: Dict[str, str] = {}
@@ -129,6 +133,9 @@ class Diagram:
                                  f"not {b.period!r}")
         if all(isinstance(b.period, int) for b in self.blocks):
             self._check_ratios({b.name: b.period for b in self.blocks})
+        object.__setattr__(self, "placements", dict(self.placements or {}))
+        for pname, groups in self.placements.items():
+            self.processes(pname)  # raises on an unknown block or a block placed twice
 
     # --------------------------------------------------------------- lookups
     def block(self, name: str) -> Block:
@@ -200,6 +207,51 @@ class Diagram:
                                               else f"its `{b.period}`")
             rows.append(f"| `{b.name}` | `{b.package} {b.executable}` | {per} | {rd} | {wr} | {up} |")
         return "\n".join(rows)
+
+    # --------------------------------------------------------------- placement
+    def placement_names(self) -> Tuple[str, ...]:
+        return ("separate", *(n for n in self.placements if n != "separate"),
+                *(("default",) if "default" not in self.placements else ()))
+
+    def processes(self, placement: str = "default") -> Tuple[Tuple[str, ...], ...]:
+        """The processes of a placement, in start order (every reader before its writer,
+        the process with the plant last): each a tuple of block names in evaluation order.
+
+        ``separate``: one block per process; ``default`` without a declared one is
+        ``separate``.
+        """
+        if placement == "separate" or (placement == "default" and "default" not in self.placements):
+            groups: Tuple[Tuple[str, ...], ...] = ()
+        elif placement in self.placements:
+            groups = tuple(tuple(g) for g in self.placements[placement])
+        else:
+            raise KeyError(f"diagram {self.name} has no placement {placement!r} "
+                           f"(its placements: {', '.join(self.placement_names())})")
+        seen: Dict[str, int] = {}
+        for i, g in enumerate(groups):
+            for name in g:
+                if name not in self.names:
+                    raise ValueError(f"diagram {self.name}: placement {placement!r} names no block "
+                                     f"{name!r} (its blocks: {', '.join(self.names)})")
+                if name in seen:
+                    raise ValueError(f"diagram {self.name}: block {name!r} placed twice in "
+                                     f"{placement!r}")
+                seen[name] = i
+        order = [b.name for b in self.start_order()]
+        out: List[Tuple[str, ...]] = []
+        done = set()
+        for name in order:
+            if name in done:
+                continue
+            if name in seen:
+                g = groups[seen[name]]
+                out.append(tuple(b.name for b in self.order() if b.name in g))
+                done.update(g)
+            else:
+                out.append((name,))
+                done.add(name)
+        plants = [p for p in out if any(self.block(n).update_inputs for n in p)]
+        return tuple([p for p in out if p not in plants] + plants)
 
     # --------------------------------------------------------------- rates
     def _check_ratios(self, ratios: Mapping[str, int]) -> None:

@@ -60,7 +60,8 @@ def supported(version: str | None = None) -> bool:
 
 
 def spin(node) -> str:
-    """Spin ``node`` with the lean loop when this rclpy is a tested one, else the stock executor.
+    """Spin ``node`` (or a list of nodes: a container's, all in this one loop) with the lean
+    loop when this rclpy is a tested one, else the stock executor.
 
     ``WINDFTC_EXECUTOR=single`` forces rclpy's ``SingleThreadedExecutor``.
     Returns which loop ran (``fast`` or ``single``), for the node's log.
@@ -68,34 +69,39 @@ def spin(node) -> str:
     if os.environ.get("WINDFTC_EXECUTOR", "fast") == "fast" and supported():
         spin_fast(node)
         return "fast"
+    nodes = list(node) if isinstance(node, (list, tuple)) else [node]
     if os.environ.get("WINDFTC_EXECUTOR", "fast") == "fast":
-        node.get_logger().warning(
+        nodes[0].get_logger().warning(
             f"rclpy {rclpy_version()} is not one the lean spin loop was tested with "
             f"({', '.join(TESTED_RCLPY)}); using rclpy's SingleThreadedExecutor")
     from rclpy.executors import SingleThreadedExecutor
 
     ex = SingleThreadedExecutor()
-    ex.add_node(node)
+    for n in nodes:
+        ex.add_node(n)
     try:
-        while node.context.ok() and not _STOP[0]:
+        while nodes[0].context.ok() and not _STOP[0]:
             ex.spin_once(timeout_sec=0.1)
     finally:
-        ex.remove_node(node)
+        for n in nodes:
+            ex.remove_node(n)
     return "single"
 
 
 def spin_fast(node, timeout_sec: float = 0.1) -> None:
-    """Spin ``node`` until the context shuts down (SIGINT/SIGTERM or ``try_shutdown``)."""
+    """Spin ``node`` (or a list of nodes sharing one context) until the context shuts down
+    (SIGINT/SIGTERM or ``try_shutdown``)."""
     from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
-    ctx = node.context
+    nodes = list(node) if isinstance(node, (list, tuple)) else [node]
+    ctx = nodes[0].context
     timeout_ns = int(timeout_sec * 1e9)
     while ctx.ok() and not _STOP[0]:
-        subs = list(node.subscriptions)
-        timers = [t for t in node.timers if not t.is_canceled()]
-        services = list(node.services)
-        guards = list(node.guards)
-        sig = _signature(node)
+        subs = [s for n in nodes for s in n.subscriptions]
+        timers = [t for n in nodes for t in n.timers if not t.is_canceled()]
+        services = [s for n in nodes for s in n.services]
+        guards = [g for n in nodes for g in n.guards]
+        sig = _signature(nodes)
         with ExitStack() as stack:
             for e in (*subs, *timers, *services, *guards):
                 stack.enter_context(e.handle)
@@ -139,12 +145,12 @@ def spin_fast(node, timeout_sec: float = 0.1) -> None:
                     req, header = srv.handle.service_take_request(srv.srv_type.Request)
                     if header is not None:
                         srv.send_response(srv.callback(req, srv.srv_type.Response()), header)
-                if _signature(node) != sig:
+                if _signature(nodes) != sig:
                     break  # entities changed: rebuild the wait set
 
 
-def _signature(node):
+def _signature(nodes):
     # rclpy keeps its entity lists as private lists; lengths (and timer ids,
     # since timers come and go) tell whether the wait set must be rebuilt.
-    return (tuple(map(id, node._subscriptions)), tuple(map(id, node._timers)),
-            len(node._services), len(node._guards))
+    return tuple((tuple(map(id, n._subscriptions)), tuple(map(id, n._timers)),
+                  len(n._services), len(n._guards)) for n in nodes)

@@ -1,0 +1,663 @@
+"""A composed container: several blocks of a placement group in one process (lockstep).
+
+ROS 2 answers "nodes that must talk faster than a process hop allows" with
+composition: the nodes share one process and hand data over in memory.
+rclpy has no intra-process transport, so the container does it itself:
+
+* **Each hosted block stays a node** (:class:`HostedBlock`): its own name,
+  its parameters through the one schema path of every block
+  (:class:`~windftc_interfaces.blockparams.BlockParameters`, live ``ros2 param
+  set`` included: a change is written into the packed parameter vector the
+  compiled loop reads on its next sample), its ``/diagnostics``, its topics.
+  All of them are spun by one loop (:func:`windftc_interfaces.fastspin.spin`).
+* **Edges inside the container are direct calls** in the diagram's fused
+  order: the hosted blocks' kernels run in one generated, numba-compiled
+  function (:func:`generate_source`, the fused loop restricted to the group)
+  on shared port buffers, at the diagram's rates (a slower hosted block on its
+  own samples only, its outputs held).
+* **Inputs from outside** (the 100 Hz speed reference and load in the
+  chapter-6 default placement) are waited for on the samples their producer
+  steps (:class:`~windftc_interfaces.lockstep.InputSets`): such a *sync*
+  sample is split in two phases.  Phase A runs the blocks that depend on no
+  outside input (the plant's output, the injector, the observer), and their
+  ports go out on their contract topics for the outside readers; once the
+  outside inputs of the sample are in, phase B runs the rest and the plant's
+  update.  Between two sync samples the container runs alone, in one
+  compiled call.
+* **Every port is still published.**  A port faster than
+  :data:`~windftc_interfaces.contract.FRAME_ABOVE_HZ` is published as frames
+  on ``<topic>/frames`` (``std_msgs/Float64MultiArray``, one row
+  ``[t, channels...]`` per sample, docs/interfaces.md), one frame per compiled
+  call; the recorder expands every row into the sample's contract message,
+  so the bag is the bag of a separate-process run, sample for sample.  Its
+  contract topic carries the samples an outside reader steps at.  A slower
+  port is published one message per sample on its contract topic.
+* **The plant** (the container must host it: it drives the run) publishes
+  ``/clock``, ``run_status`` and the ``progress`` lines as the plant node does,
+  waits for the recorder's ``ready``, and never runs further ahead of the
+  recorder than ``max_lead_steps``.  With framed plant outputs ``/clock`` is
+  published once per sync sample and the recorder writes the per-sample
+  ``/clock`` from the plant's frames.
+
+Run as ``python -m windftc.container --blocks <name> ... --ros-args
+--params-file <file>`` (``windftc run --placement default`` does it).
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import importlib.util
+import os
+import sys
+import threading
+import time
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from windftc_interfaces import cdr
+from windftc_interfaces.component import port
+from windftc_interfaces.contract import FRAME_ABOVE_HZ, FRAME_MSG, TOPICS, frame_topic
+from windftc_interfaces.diagram import Diagram, Schedule
+
+from .fused import _kernel_ref, cache_dir
+
+# ---------------------------------------------------------------------- the plan
+
+
+class Plan:
+    """What a container does, derived from the diagram, its schedule and the hosted blocks.
+
+    Attributes
+    ----------
+    hosted : blocks in evaluation order
+    external : inputs read by hosted blocks and written outside the container
+    phase_a : hosted blocks that depend (within the container) on no outside input
+    ports : every topic a hosted block reads or writes
+    outputs : topics written by hosted blocks
+    outside_readers : per output, the blocks outside the container that read it
+    framed : outputs published as frames (faster than ``FRAME_ABOVE_HZ``)
+    """
+
+    def __init__(self, diagram: Diagram, schedule: Schedule, hosted: Sequence[str]):
+        names = set(hosted)
+        unknown = names - set(diagram.names)
+        if unknown:
+            raise ValueError(f"diagram {diagram.name} has no block(s) {sorted(unknown)}")
+        self.diagram, self.schedule = diagram, schedule
+        self.hosted = tuple(b for b in diagram.order() if b.name in names)
+        self.outputs = tuple(k for b in self.hosted for k in b.outputs)
+        self.external = tuple(dict.fromkeys(k for b in self.hosted for k in b.reads
+                                            if k not in self.outputs))
+        self.plant = next((b for b in self.hosted if b.update_inputs), None)
+        if self.plant is None:
+            raise ValueError("a container must host the plant (it drives the run); "
+                             f"{', '.join(hosted)} has none")
+        tainted = set(self.external)
+        pa = []
+        for b in self.hosted:
+            if tainted.intersection(b.inputs):
+                tainted.update(b.outputs)
+            else:
+                pa.append(b.name)
+        self.phase_a = tuple(pa)
+        self.ports = tuple(dict.fromkeys((*self.outputs, *self.external)))
+        self.outside_readers = {k: tuple(r for r in diagram.readers(k) if r not in names)
+                                for k in self.outputs}
+        dt = schedule.dt
+        self.framed = tuple(k for k in self.outputs
+                            if 1.0 / (schedule.topic_ratio(k) * dt) > FRAME_ABOVE_HZ)
+        self.clock_framed = bool(self.plant.outputs) and self.plant.outputs[0] in self.framed
+
+    def sync(self, k: int) -> bool:
+        """Is sample ``k`` one where an outside input is waited for?"""
+        return any(k % self.schedule.topic_ratio(e) == 0 for e in self.external) or k == 0
+
+    def next_sync(self, k: int, last: int) -> int:
+        """First sync sample after ``k`` (``last + 1`` if none is left)."""
+        ratios = sorted({self.schedule.topic_ratio(e) for e in self.external})
+        if not ratios:
+            return last + 1
+        nxt = min(((k // m) + 1) * m for m in ratios)
+        return nxt if nxt <= last else last + 1
+
+    def contract_at(self, key: str, k: int) -> bool:
+        """Is output ``key`` of sample ``k`` published as a message on its contract topic?"""
+        if k % self.schedule.topic_ratio(key):
+            return False  # not a sample of its block
+        if key not in self.framed:
+            return True
+        return any(k % self.schedule.ratio(r) == 0 for r in self.outside_readers[key])
+
+
+def generate_source(plan: Plan, components) -> str:
+    """Source of the container's compiled loop (see :func:`run` semantics below).
+
+    ``run(times, ka, resume, kb, last, n_i..., arrays..., ports..., records...)``
+    computes sample ``ka`` (only its phase B if ``resume``), every sample up to
+    ``kb - 1`` whole, then phase A of ``kb`` (the blocks depending on no outside
+    input) and stops; each completed sample's outputs are copied to the record
+    rows and the plant is advanced past it (not past ``last``).  Returns the rows.
+    """
+    lines = ['"""Generated by windftc.container for diagram %r: do not edit."""' % plan.diagram.name,
+             "from numba import njit"]
+    for i, b in enumerate(plan.hosted):
+        c = components[b.name]
+        mod, name = _kernel_ref(c.output_kernel, f"{b.name}.output_kernel")
+        lines.append(f"from {mod} import {name} as out{i}")
+        if b.update_inputs:
+            mod, name = _kernel_ref(c.update_kernel, f"{b.name}.update_kernel")
+            lines.append(f"from {mod} import {name} as upd{i}")
+    args = ["times", "ka", "resume", "kb", "last"]
+    args += [f"n{i}" for i, b in enumerate(plan.hosted) if b.period != 1]
+    for i, b in enumerate(plan.hosted):
+        args += [f"a{i}_{j}" for j in range(len(components[b.name].arrays()))]
+    args += [f"p_{k}" for k in plan.ports]
+    args += [f"r_{k}" for k in plan.outputs]
+    lines += ["", "", "@njit(cache=True, nogil=True)", f"def run({', '.join(args)}):",
+              "    n = 0",
+              "    for k in range(ka, kb + 1):",
+              "        first = resume and k == ka",
+              "        stop = k == kb and not first",
+              "        t = times[k]"]
+    for i, b in enumerate(plan.hosted):
+        arr = [f"a{i}_{j}" for j in range(len(components[b.name].arrays()))]
+        ports = [f"p_{k}" for k in (*b.inputs, *b.outputs)]
+        cond = "not first" if b.name in plan.phase_a else "not stop"
+        if b.period != 1:
+            cond += f" and k % n{i} == 0"
+        lines += [f"        if {cond}:", f"            out{i}(t, {', '.join(arr + ports)})"]
+    lines += ["        if stop:", "            break"]
+    for k in plan.outputs:
+        lines.append(f"        r_{k}[n, :] = p_{k}")
+    lines += ["        n += 1", "        if k == last:", "            break"]
+    for i, b in enumerate(plan.hosted):
+        if b.update_inputs:
+            arr = [f"a{i}_{j}" for j in range(len(components[b.name].arrays()))]
+            ports = [f"p_{k}" for k in b.update_inputs]
+            lines.append(f"        upd{i}(t, {', '.join(arr + ports)})")
+    lines += ["    return n", ""]
+    return "\n".join(lines)
+
+
+_LOADED: Dict[str, Callable] = {}
+_LOCK = threading.Lock()
+
+
+def compile_container(plan: Plan, components) -> Callable:
+    src = generate_source(plan, components)
+    digest = hashlib.sha1(src.encode()).hexdigest()[:16]
+    with _LOCK:
+        fn = _LOADED.get(digest)
+        if fn is not None:
+            return fn
+        name = f"windftc_container_{digest}"
+        path = cache_dir() / f"{name}.py"
+        if not path.is_file() or path.read_text() != src:
+            tmp = path.with_suffix(f".{os.getpid()}.{threading.get_ident()}.tmp")
+            tmp.write_text(src)
+            os.replace(tmp, path)
+        spec = importlib.util.spec_from_file_location(name, path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)  # type: ignore[union-attr]
+        _LOADED[digest] = mod.run
+        return mod.run
+
+
+class Engine:
+    """The container's compiled loop over its components (ROS-free: tests drive it directly).
+
+    :meth:`advance` runs from the current point to phase A of the next sync
+    sample; the caller sets the outside inputs of that sample in :attr:`ports`
+    (via :meth:`set_input`) before the next :meth:`advance`.
+    """
+
+    #: Most rows one call records (a sync interval is shorter in every shipped diagram).
+    MAX_ROWS = 4096
+
+    def __init__(self, plan: Plan, components, times: np.ndarray):
+        self.plan, self.components = plan, components
+        self.times = np.ascontiguousarray(times, dtype=np.float64)
+        self.last = len(self.times) - 1
+        self.ports = {k: port(k) for k in plan.ports}
+        self._run = compile_container(plan, components)
+        self._rec = {k: np.empty((self.MAX_ROWS, len(TOPICS[k].channels))) for k in plan.outputs}
+        self._ratios = [plan.schedule.ratio(b.name) for b in plan.hosted if b.period != 1]
+        #: sample whose phase A is done and which waits for its outside inputs (None: not started)
+        self.at: Optional[int] = None
+
+    def _args(self, ka: int, resume: bool, kb: int):
+        args = [self.times, ka, resume, kb, self.last, *self._ratios]
+        for b in self.plan.hosted:
+            args += list(self.components[b.name].arrays())
+        args += [self.ports[k] for k in self.plan.ports]
+        args += [self._rec[k] for k in self.plan.outputs]
+        return args
+
+    def start(self) -> int:
+        """Phase A of sample 0; returns 0."""
+        self._run(*self._args(0, False, 0))
+        self.at = 0
+        return 0
+
+    def set_input(self, key: str, values) -> None:
+        self.ports[key][:] = values
+
+    def advance(self) -> Tuple[int, Dict[str, np.ndarray], Optional[int]]:
+        """Finish the waiting sample and run to phase A of the next sync sample.
+
+        Returns ``(first_row_sample, rows, next_sync)``: the recorded rows (views,
+        valid until the next call) of samples ``first_row_sample ..``; ``next_sync``
+        the sample now waiting (None when the run is complete).
+        """
+        ka = self.at
+        kb = self.plan.next_sync(ka, self.last)
+        kb = min(kb, ka + self.MAX_ROWS)
+        n = self._run(*self._args(ka, True, kb))
+        rows = {k: self._rec[k][:n] for k in self.plan.outputs}
+        self.at = kb if kb <= self.last else None
+        return ka, rows, self.at
+
+
+# ---------------------------------------------------------------------- ROS side
+
+
+def _frame_rows(times: np.ndarray, k0: int, vals: np.ndarray, ratio: int) -> np.ndarray:
+    ks = np.arange(k0, k0 + len(vals))
+    m = ks % ratio == 0
+    return np.column_stack([times[ks[m]], vals[m]])
+
+
+def build_container(blocks: Sequence[str]):
+    """Create the hosted nodes and the driver (call after ``rclpy.init``); returns the driver."""
+    return Container(blocks)
+
+
+class Container:
+    """The hosted nodes of one process and the lockstep driver (see the module docstring)."""
+
+    def __init__(self, blocks: Sequence[str]):
+        from windftc_interfaces.config import ConfigError
+        from windftc_interfaces.diagram import diagram
+        from windftc_interfaces.scenario import load_scenario
+
+        from .sim import sample_times
+
+        first = HostedBlock.make(blocks[0], None, self)
+        sc = load_scenario(first.scenario_name)
+        self.scenario = sc
+        dia = diagram(sc.diagram)
+        for name in blocks:
+            if name not in dia.names:
+                raise ConfigError("--blocks", name, f"diagram {dia.name} has no block {name!r} "
+                                  f"(its blocks: {', '.join(dia.names)})")
+        self.nodes: List[HostedBlock] = [first] + [HostedBlock.make(b, sc, self) for b in blocks[1:]]
+        for n in self.nodes:
+            n.setup(dia.block(n.get_name()), sc)
+        comps = {n.get_name(): n.component for n in self.nodes}
+        self.schedule = dia.schedule(sc.dt, comps, scenario=sc)
+        try:
+            self.plan = Plan(dia, self.schedule, blocks)
+        except ValueError as exc:
+            raise ConfigError("--blocks", " ".join(blocks), str(exc)) from None
+        self.by_name = {n.get_name(): n for n in self.nodes}
+        self.plant_node = self.by_name[self.plan.plant.name]
+        self.times = sample_times(sc)
+        self.n_steps = sc.n_steps
+        self.engine = Engine(self.plan, comps, self.times)
+        self._warm_up()
+        for n in self.nodes:
+            n.make_outputs(self.plan)
+        from windftc_interfaces.lockstep import InputSets
+
+        base_ns = int(round(sc.dt * 1e9))
+        self.sets = InputSets(self.plan.external, base_ns, 1,
+                              {k: self.schedule.topic_ratio(k) for k in self.plan.external})
+        self.inputs = {}
+        for key in self.plan.external:
+            reader = next(b for b in self.plan.hosted if key in b.reads)
+            self.inputs[key] = self.by_name[reader.name].make_input(key, self._on_input,
+                                                                    sc.dt * self.schedule.topic_ratio(key))
+        self.plant_node.make_driver(self)
+        self.exit_code = 0
+
+    def _warm_up(self) -> None:
+        """Compile the loop now (one sample and back): the run itself is unchanged."""
+        saved = {n.get_name(): [a.copy() for a in n.component.arrays()] for n in self.nodes}
+        ports = {k: v.copy() for k, v in self.engine.ports.items()}
+        self.engine.start()
+        self.engine.advance()
+        for n in self.nodes:
+            for a, v in zip(n.component.arrays(), saved[n.get_name()]):
+                a[...] = v
+        for k, v in ports.items():
+            self.engine.ports[k][...] = v
+        self.engine.at = None
+
+    def _on_input(self, key: str, t: float, values, ok: bool) -> None:
+        if not ok or values is None:
+            return
+        ns = int(round(t * 1e9))
+        self.sets.offer(key, ns, values)
+        self.plant_node.try_advance()
+
+
+class HostedBlock:
+    """Factory of the hosted nodes (the rclpy class is imported lazily)."""
+
+    @staticmethod
+    def make(name: str, sc, container) -> "HostedBlock":
+        return _hosted_class()(name, container)
+
+
+_CLS = []
+
+
+def _hosted_class():
+    if _CLS:
+        return _CLS[0]
+    from rclpy.parameter import Parameter  # noqa: F401  (rclpy imported)
+    from windftc_interfaces.blockparams import BlockParameters
+    from windftc_interfaces.rosio import (ClockOutput, VectorInput, VectorOutput, WindftcNode,
+                                          publish_reliably, qos_profile, string_msg,
+                                          string_publisher)
+
+    class _Hosted(WindftcNode):
+        """One hosted block: a node with its parameters, diagnostics and topics."""
+
+        def __init__(self, name: str, container):
+            super().__init__(name)
+            self.container = container
+            self.scenario_name = self.declare_parameter("scenario", "thesis_ch6_ase").value
+            self.steps_note = 0
+
+        def setup(self, block, sc) -> None:
+            self.block = block
+            self.parameters = BlockParameters(self, block, sc, now=lambda: self._now())
+            self.schema = self.parameters.schema
+            self.component = self.parameters.component
+            self.component.reset()
+            self.add_on_set_parameters_callback(self.parameters.on_set)
+            if hasattr(self.component, "parse_command"):
+                from std_msgs.msg import String
+
+                self.create_subscription(String, TOPICS["fault_command"].name, self._on_command,
+                                         qos_profile(TOPICS["fault_command"].qos))
+            self.commands = 0
+
+        def _now(self) -> float:
+            at = self.container.engine.at if hasattr(self.container, "engine") else None
+            return float(self.container.times[at]) if at is not None else 0.0
+
+        def _on_command(self, msg) -> None:
+            t = self._now()
+            try:
+                reply = self.component.parse_command(msg.data, t)
+                self.commands += 1
+                self.get_logger().info(f"t={t:.2f}: {reply}")
+            except ValueError as exc:
+                self.rejects.reject(TOPICS["fault_command"].name, str(exc))
+                self.get_logger().warning(f"rejected command {msg.data!r}: {exc}")
+
+        def make_outputs(self, plan: Plan) -> None:
+            from std_msgs.msg import Float64MultiArray
+
+            self.outputs = {k: VectorOutput(self, k) for k in self.block.outputs}
+            self.frames = {k: self.create_publisher(Float64MultiArray, frame_topic(k),
+                                                    qos_profile(TOPICS[k].qos))
+                           for k in self.block.outputs if k in plan.framed}
+
+        def make_input(self, key: str, cb, period: float):
+            vin = VectorInput(self, key, lambda t, v, ok: cb(key, t, v, ok))
+            vin.guard.widen(period)
+            return vin
+
+        def vector_inputs(self):
+            return list(self.all_vector_inputs)
+
+        def diagnostic_values(self) -> Dict[str, str]:
+            c = self.container
+            out = {"container": ", ".join(n.get_name() for n in c.nodes),
+                   "period": f"{c.schedule.period(self.block.name):g} s",
+                   "outputs": ", ".join(TOPICS[k].name + (" (frames)" if k in c.plan.framed else "")
+                                        for k in self.block.outputs)}
+            if getattr(self, "_driver", False):
+                out.update(self.driver_values())
+            if hasattr(self.component, "parse_command"):
+                out["live commands"] = str(self.commands)
+            return out
+
+        # ------------------------------------------------------------ driver (the plant)
+        def make_driver(self, c: Container) -> None:
+            from rosgraph_msgs.msg import Clock
+            from std_msgs.msg import String
+
+            self._driver = True
+            p = self.declare_parameter
+            self.wait_for_recorder = bool(p("wait_for_recorder", False).value)
+            self.progress = bool(p("progress", False).value)
+            self.max_lead = int(p("max_lead_steps", 2000).value)
+            self.retransmit_timeout = float(p("retransmit_timeout", 0.03).value)
+            if not bool(p("lockstep", True).value):
+                from windftc_interfaces.config import ConfigError
+
+                raise ConfigError(f"node {self.get_name()}", "lockstep",
+                                  "a container runs lockstep only (wall clock: not yet)")
+            self.clock = ClockOutput(self)
+            self.status = string_publisher(self, "run_status")
+            self._recorded_k = None
+            self._recorder_ready = not self.wait_for_recorder
+            if self.wait_for_recorder:
+                self.create_subscription(String, TOPICS["recorder_ready"].name,
+                                         lambda m: setattr(self, "_recorder_ready", True),
+                                         qos_profile(TOPICS["recorder_ready"].qos))
+                self._recorded_k = -1
+                self.create_subscription(Clock, TOPICS["recorder_progress"].name, self._on_recorded,
+                                         qos_profile(TOPICS["recorder_progress"].qos), raw=True)
+            self.started = self.done = False
+            self.throttled = self.retransmits = 0
+            self._last_seen, self._stuck = -1, 0
+            self._created = time.monotonic()
+            self._logged = 0.0
+            self._next_progress = 0
+            self.status.publish(string_msg("waiting"))
+            self._start_timer = self.create_timer(0.05, self._try_start)
+            self.create_timer(self.retransmit_timeout, self._watch)
+
+        def _on_recorded(self, data: bytes) -> None:
+            self._recorded_k = int(round(cdr.decode_clock(data) / self.container.scenario.dt))
+            if self.started and not self.done:
+                self.try_advance()
+
+        def waiting_for(self) -> List[str]:
+            c = self.container
+            out = []
+            if not self._recorder_ready:
+                out.append(f"the recorder's 'ready' on {TOPICS['recorder_ready'].name}")
+            for n in c.nodes:
+                for k, o in n.outputs.items():
+                    need = len({r for r in c.plan.outside_readers[k]})
+                    have = o.pub.get_subscription_count()
+                    if have < need:
+                        out.append(f"{need} subscribers of {o.pub.topic_name} (have {have})")
+            out += [f"a publisher on {vin.name}" for vin in c.inputs.values()
+                    if vin.sub.get_publisher_count() == 0]
+            return out
+
+        def _try_start(self) -> None:
+            if self.started:
+                return
+            waits = self.waiting_for()
+            if waits:
+                now = time.monotonic()
+                if now - self._logged > 5.0 and now - self._created > 1.0:
+                    self._logged = now
+                    self.get_logger().info("waiting for " + "; ".join(waits))
+                return
+            self.started = True
+            self._start_timer.cancel()
+            self.get_logger().info(f"container ({', '.join(n.get_name() for n in self.container.nodes)})"
+                                   " ready, starting")
+            self.status.publish(string_msg("running"))
+            self.container.engine.start()
+            self._publish_phase_a(0)
+            self.try_advance()
+
+        def _publish_phase_a(self, k: int) -> None:
+            """The sample ``k`` outputs of phase A (and /clock) for the outside readers."""
+            c = self.container
+            t = float(c.times[k])
+            if c.plan.clock_framed or True:
+                self.clock.publish(t)
+            for n in c.nodes:
+                if n.get_name() not in c.plan.phase_a:
+                    continue
+                for key, o in n.outputs.items():
+                    if c.plan.contract_at(key, k):
+                        o.publish(t, c.engine.ports[key])
+            self.last_output_wall = time.monotonic()
+
+        def try_advance(self) -> None:
+            c = self.container
+            if not self.started or self.done:
+                return
+            eng = c.engine
+            while eng.at is not None:
+                k = eng.at
+                ns = int(round(float(c.times[k]) * 1e9))
+                if not c.sets.complete(ns):
+                    return
+                if self._recorded_k is not None and k - self._recorded_k > self.max_lead:
+                    self.throttled += 1
+                    return  # resumed by _on_recorded
+                vals = c.sets.take(ns)
+                for key, v in zip(c.plan.external, vals):
+                    eng.set_input(key, v)
+                k0, rows, nxt = eng.advance()
+                self._publish_rows(k0, rows)
+                if nxt is not None:
+                    self._publish_phase_a(nxt)
+                if self.progress and (nxt is None or (nxt or 0) >= self._next_progress):
+                    kk = c.n_steps if nxt is None else nxt
+                    print(f"progress {kk} {c.n_steps}", flush=True)
+                    self._next_progress = (kk // 1000 + 1) * 1000
+                if nxt is None:
+                    self._finish()
+                    return
+
+        def _publish_rows(self, k0: int, rows: Dict[str, np.ndarray]) -> None:
+            c = self.container
+            plan, times = c.plan, c.times
+            n = len(next(iter(rows.values()))) if rows else 0
+            if n == 0:
+                return
+            for node in c.nodes:
+                pa = node.get_name() in plan.phase_a
+                for key, o in node.outputs.items():
+                    vals = rows[key]
+                    ratio = c.schedule.topic_ratio(key)
+                    if key in plan.framed:
+                        fr = _frame_rows(times, k0, vals, ratio)
+                        if len(fr):
+                            publish_reliably(node.frames[key], cdr.encode_frame(fr))
+                    for i in range(n):
+                        k = k0 + i
+                        if pa and i == 0:
+                            continue  # published at its phase A (before the outside inputs)
+                        if plan.contract_at(key, k):
+                            if key == plan.plant.outputs[0] and not plan.clock_framed:
+                                self.clock.publish(float(times[k]))
+                            o.publish(float(times[k]), vals[i])
+
+        def _watch(self) -> None:
+            """Lockstep: re-send the waiting sample's phase A when nothing moved (a lost message)."""
+            c = self.container
+            if not self.started or self.done or c.engine.at is None:
+                return
+            if c.engine.at != self._last_seen:
+                self._last_seen, self._stuck = c.engine.at, 0
+                return
+            self._stuck += 1
+            if self._stuck >= 10:
+                self._stuck = 0
+                self.retransmits += 1
+                self._publish_phase_a(c.engine.at)
+
+        def _finish(self) -> None:
+            c = self.container
+            self.done = True
+            self.status.publish(string_msg(f"done {c.n_steps}"))
+            self.get_logger().info(f"done: {c.n_steps} steps, {self.throttled} waits for the recorder, "
+                                   f"{self.retransmits} re-sends")
+            self._done_wall = time.monotonic()
+            self.create_timer(0.1, self._shutdown)
+
+        def _shutdown(self) -> None:
+            from windftc_interfaces.fastspin import request_stop
+
+            waited = time.monotonic() - self._done_wall
+            behind = self._recorded_k is not None and self._recorded_k < self.container.n_steps
+            if waited < 0.5 or (behind and waited < 60.0):
+                return
+            request_stop()
+
+        def driver_values(self) -> Dict[str, str]:
+            c = self.container
+            out = {"step": str(c.engine.at if c.engine.at is not None else c.n_steps),
+                   "steps": str(c.n_steps), "mode": "lockstep (container)",
+                   "throttled by recorder": str(self.throttled), "re-sends": str(self.retransmits)}
+            if not self.started:
+                out["waiting for"] = "; ".join(self.waiting_for())
+            return out
+
+    _CLS.append(_Hosted)
+    return _Hosted
+
+
+def main(argv=None) -> int:
+    """``python -m windftc.container --blocks A B ... [--ros-args ...]``."""
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    from windftc_interfaces.config import EXIT_CONFIG_ERROR, ConfigError
+    from windftc_interfaces.rosio import _install_shutdown_handlers
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ros = argv.index("--ros-args") if "--ros-args" in argv else len(argv)
+    ap = argparse.ArgumentParser(prog="python -m windftc.container",
+                                 description="Several blocks of a diagram in one process (lockstep).")
+    ap.add_argument("--blocks", nargs="+", required=True, help="block names (the plant among them)")
+    args = ap.parse_args(argv[:ros])
+    rclpy.init(args=[sys.argv[0], *argv[ros:]], signal_handler_options=SignalHandlerOptions.NO)
+    _install_shutdown_handlers()
+    cont = None
+    try:
+        try:
+            cont = build_container(args.blocks)
+        except ConfigError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return EXIT_CONFIG_ERROR
+        except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+            return 0
+        from windftc_interfaces.fastspin import spin
+
+        try:
+            spin(cont.nodes)
+        except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+            pass
+        return cont.exit_code
+    finally:
+        import signal
+
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        for n in (cont.nodes if cont is not None else []):
+            try:
+                n.destroy_node()
+            except Exception:
+                pass
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
