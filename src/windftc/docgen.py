@@ -58,9 +58,37 @@ def _diagram_and_parameters() -> list:
                 f" fused loop, the launcher, `windftc_control/launch/{d.name}.launch.py` and this"
                 " table all come from it. Started bare, each executable runs the scenario"
                 f" `{d.default_scenario}`."
-                " Rows are in evaluation order; the plant's update inputs close the loop.", "",
+                " Rows are in evaluation order; the plant's update inputs close the loop."
+                " *period*: how often the block steps (a multiple of the scenario's `dt`, or a"
+                " quantity of its component in seconds); a slower block's topics carry one"
+                " message per its period, readers hold the last value in between.", "",
                 d.markdown()]
-    out += ["", "## The block node", "",
+        for pname in d.placement_names():
+            procs = d.processes(pname)
+            shown = "; ".join("(" + ", ".join(f"`{b}`" for b in g) + ")" for g in procs if len(g) > 1)
+            out += ["", f"Placement `{pname}`: " + (f"containers {shown}, every other block in its"
+                                                   " own process." if shown else
+                                                   "every block in its own process.")]
+    from windftc_interfaces.contract import FRAME_ABOVE_HZ, FRAME_MSG
+
+    out += ["", "## Frames", "",
+            "A composed container (`windftc run --placement default`, `windftc.container`) hosts"
+            " several blocks in one process; each stays a node with its own name, parameters,"
+            " `/diagnostics` and topics. Its ports faster than"
+            f" {FRAME_ABOVE_HZ:g} Hz are published as *frames* on `<topic>/frames`"
+            f" (`{FRAME_MSG}`), one frame per run of samples between two samples where the"
+            " container waits for an outside input (every 10 ms in chapter 6):",
+            "", "| field | value |", "|---|---|",
+            "| `layout.dim[0]` | label `sample`, size = rows *n*, stride = *n* (1 + *c*) |",
+            "| `layout.dim[1]` | label `t+channels`, size = stride = 1 + *c* |",
+            "| `layout.data_offset` | 0 |",
+            "| `data` | row-major, one row per sample: `t` (the sample's `header.stamp` in s, exact"
+            " to the ns), then the topic's *c* channels in the contract order above |", "",
+            "The recorder writes every row as the sample's own `sensor_msgs/msg/JointState` on the"
+            " contract topic (and, for the plant's first output, the sample's `/clock`), so a bag"
+            " of a container run holds the same messages as one of a separate-process run. The"
+            " contract topic itself carries the samples that a block outside the container steps"
+            " at (the 100 Hz readers of chapter 6).", "", "## The block node", "",
             "Every executable above is the one generic node `windftc_interfaces.blocknode.BlockNode`"
             " (`main = block_main(\"<diagram>\", \"<block>\")`). Its ROS parameters are the block's"
             " schema (below), each under one name, plus the block's *selections* (the law,"
