@@ -27,8 +27,8 @@ rclpy has no intra-process transport, so the container does it itself:
 * **Every port is still published.**  A port faster than
   :data:`~windftc_interfaces.contract.FRAME_ABOVE_HZ` is published as frames
   on ``<topic>/frames`` (``std_msgs/Float64MultiArray``, one row
-  ``[t, channels...]`` per sample, docs/interfaces.md), one frame per compiled
-  call; the recorder expands every row into the sample's contract message,
+  ``[t, channels...]`` per sample, docs/interfaces.md), one frame per
+  :data:`FRAME_ROWS` samples; the recorder expands every row into the sample's contract message,
   so the bag is the bag of a separate-process run, sample for sample.  Its
   contract topic carries the samples an outside reader steps at.  A slower
   port is published one message per sample on its contract topic.
@@ -61,6 +61,9 @@ from windftc_interfaces.contract import FRAME_ABOVE_HZ, FRAME_MSG, TOPICS, frame
 from windftc_interfaces.diagram import Diagram, Schedule
 
 from .fused import _kernel_ref, cache_dir
+
+#: Rows a frame gathers before it is published (0.1 s of a 5 kHz port).
+FRAME_ROWS = 500
 
 # ---------------------------------------------------------------------- the plan
 
@@ -108,6 +111,12 @@ class Plan:
         self.framed = tuple(k for k in self.outputs
                             if 1.0 / (schedule.topic_ratio(k) * dt) > FRAME_ABOVE_HZ)
         self.clock_framed = bool(self.plant.outputs) and self.plant.outputs[0] in self.framed
+        #: per output: its producer's ratio and the ratios of the outside readers (lookups
+        #: once here: :meth:`contract_at` runs for every published row)
+        self._ratio = {k: schedule.topic_ratio(k) for k in self.outputs}
+        self._reader_ratios = {k: tuple(sorted({schedule.ratio(r) for r in self.outside_readers[k]}))
+                               for k in self.outputs}
+        self._ext_ratios = tuple(sorted({schedule.topic_ratio(e) for e in self.external}))
 
     def sync(self, k: int) -> bool:
         """Is sample ``k`` one where an outside input is waited for?"""
@@ -115,7 +124,7 @@ class Plan:
 
     def next_sync(self, k: int, last: int) -> int:
         """First sync sample after ``k`` (``last + 1`` if none is left)."""
-        ratios = sorted({self.schedule.topic_ratio(e) for e in self.external})
+        ratios = self._ext_ratios
         if not ratios:
             return last + 1
         nxt = min(((k // m) + 1) * m for m in ratios)
@@ -123,11 +132,20 @@ class Plan:
 
     def contract_at(self, key: str, k: int) -> bool:
         """Is output ``key`` of sample ``k`` published as a message on its contract topic?"""
-        if k % self.schedule.topic_ratio(key):
+        if k % self._ratio[key]:
             return False  # not a sample of its block
         if key not in self.framed:
             return True
-        return any(k % self.schedule.ratio(r) == 0 for r in self.outside_readers[key])
+        return any(k % r == 0 for r in self._reader_ratios[key])
+
+    def contract_mask(self, key: str, k0: int, n: int) -> np.ndarray:
+        """:meth:`contract_at` for the samples ``k0 .. k0 + n - 1`` at once."""
+        ks = np.arange(k0, k0 + n)
+        m = ks % self._ratio[key] == 0
+        if key in self.framed:
+            rr = self._reader_ratios[key]
+            m &= np.logical_or.reduce([ks % r == 0 for r in rr]) if rr else False
+        return m
 
 
 def generate_source(plan: Plan, components) -> str:
@@ -461,6 +479,12 @@ def _hosted_class():
             self._created = time.monotonic()
             self._logged = 0.0
             self._next_progress = 0
+            #: per sync interval (us): compiled call, publishing (frames + phase A), the wait
+            #: from the phase-A messages to the outside inputs (the round trip through the hops)
+            self.times_us = {"compute": [], "publish": [], "wait": []}
+            self._sent_at = None
+            self._frame_buf: Dict[str, list] = {}
+            self._frame_rows: Dict[str, int] = {}
             self.status.publish(string_msg("waiting"))
             self._start_timer = self.create_timer(0.05, self._try_start)
             self.create_timer(self.retransmit_timeout, self._watch)
@@ -532,12 +556,21 @@ def _hosted_class():
                     self.throttled += 1
                     return  # resumed by _on_recorded
                 vals = c.sets.take(ns)
+                w0 = time.perf_counter()
+                if self._sent_at is not None:
+                    self.times_us["wait"].append((w0 - self._sent_at) * 1e6)
                 for key, v in zip(c.plan.external, vals):
                     eng.set_input(key, v)
                 k0, rows, nxt = eng.advance()
+                w1 = time.perf_counter()
                 self._publish_rows(k0, rows)
+                self._flush_frames()
                 if nxt is not None:
                     self._publish_phase_a(nxt)
+                w2 = time.perf_counter()
+                self._sent_at = w2
+                self.times_us["compute"].append((w1 - w0) * 1e6)
+                self.times_us["publish"].append((w2 - w1) * 1e6)
                 if self.progress and (nxt is None or (nxt or 0) >= self._next_progress):
                     kk = c.n_steps if nxt is None else nxt
                     print(f"progress {kk} {c.n_steps}", flush=True)
@@ -560,15 +593,27 @@ def _hosted_class():
                     if key in plan.framed:
                         fr = _frame_rows(times, k0, vals, ratio)
                         if len(fr):
-                            publish_reliably(node.frames[key], cdr.encode_frame(fr))
-                    for i in range(n):
-                        k = k0 + i
-                        if pa and i == 0:
-                            continue  # published at its phase A (before the outside inputs)
-                        if plan.contract_at(key, k):
-                            if key == plan.plant.outputs[0] and not plan.clock_framed:
-                                self.clock.publish(float(times[k]))
-                            o.publish(float(times[k]), vals[i])
+                            self._frame_buf.setdefault(key, []).append(fr)
+                            self._frame_rows[key] = self._frame_rows.get(key, 0) + len(fr)
+                    mask = plan.contract_mask(key, k0, n)
+                    if pa:
+                        mask[0] = False  # published at its phase A (before the outside inputs)
+                    clock = key == plan.plant.outputs[0] and not plan.clock_framed
+                    for i in np.flatnonzero(mask):
+                        t = float(times[k0 + i])
+                        if clock:
+                            self.clock.publish(t)
+                        o.publish(t, vals[i])
+
+        def _flush_frames(self, force: bool = False) -> None:
+            """Publish the rows gathered per framed port once there are ``FRAME_ROWS`` of them
+            (fewer messages: each publish costs the same whatever its size, here)."""
+            c = self.container
+            for node in c.nodes:
+                for key, pub in node.frames.items():
+                    if self._frame_rows.get(key, 0) >= FRAME_ROWS or (force and self._frame_buf.get(key)):
+                        publish_reliably(pub, cdr.encode_frame(np.vstack(self._frame_buf.pop(key))))
+                        self._frame_rows[key] = 0
 
         def _watch(self) -> None:
             """Lockstep: re-send the waiting sample's phase A when nothing moved (a lost message)."""
@@ -587,9 +632,10 @@ def _hosted_class():
         def _finish(self) -> None:
             c = self.container
             self.done = True
+            self._flush_frames(force=True)
             self.status.publish(string_msg(f"done {c.n_steps}"))
             self.get_logger().info(f"done: {c.n_steps} steps, {self.throttled} waits for the recorder, "
-                                   f"{self.retransmits} re-sends")
+                                   f"{self.retransmits} re-sends; per sync interval {self.timing()}")
             self._done_wall = time.monotonic()
             self.create_timer(0.1, self._shutdown)
 
@@ -602,11 +648,18 @@ def _hosted_class():
                 return
             request_stop()
 
+        def timing(self) -> str:
+            """p50 of each part of a sync interval (us) and the intervals counted."""
+            parts = [f"{k} p50 {np.percentile(v, 50):.0f} us" for k, v in self.times_us.items() if v]
+            n = len(self.times_us["compute"])
+            return ", ".join(parts) + f" over {n} intervals" if parts else "no intervals"
+
         def driver_values(self) -> Dict[str, str]:
             c = self.container
             out = {"step": str(c.engine.at if c.engine.at is not None else c.n_steps),
                    "steps": str(c.n_steps), "mode": "lockstep (container)",
-                   "throttled by recorder": str(self.throttled), "re-sends": str(self.retransmits)}
+                   "throttled by recorder": str(self.throttled), "re-sends": str(self.retransmits),
+                   "per sync interval": self.timing()}
             if not self.started:
                 out["waiting for"] = "; ".join(self.waiting_for())
             return out

@@ -105,8 +105,10 @@ class BlockNode(WindftcNode):
         self.stale = self.decimated = self.caught_up = self.steps = self.commands = 0
         self.timer = HopTimer()
         self.inputs = {k: VectorInput(self, k, self._make_cb(k)) for k in self.block.inputs}
-        for key, vin in self.inputs.items():  # stamps advance by the producer's period (StampGuard)
-            vin.guard.widen(sc.dt * self.schedule.topic_ratio(key))
+        for key, vin in self.inputs.items():
+            # stamps advance by the producer's period, or by this block's own where only its
+            # samples are sent (a container's fast port, read here at 100 Hz) (StampGuard)
+            vin.guard.widen(sc.dt * max(self.schedule.topic_ratio(key), self.ratio))
         self._ready_timer = self.create_timer(0.01, self._check_ready)
         self.add_on_set_parameters_callback(self.parameters.on_set)
         from std_msgs.msg import String
