@@ -521,8 +521,8 @@ def _hosted_class():
                 return
             self.started = True
             self._start_timer.cancel()
-            self.get_logger().info(f"container ({', '.join(n.get_name() for n in self.container.nodes)})"
-                                   " ready, starting")
+            self.get_logger().info("graph ready, starting (container: "
+                                   f"{', '.join(n.get_name() for n in self.container.nodes)})")
             self.status.publish(string_msg("running"))
             self.container.engine.start()
             self._publish_phase_a(0)

@@ -33,7 +33,8 @@ CH4 = Diagram("ch4", (
           "windftc_control.diagnoser:diagnoser_component",
           inputs=("sensors", "estimates", "cmd_pitch", "cmd_torque"),
           outputs=("fdi_actuator", "fdi_ident", "cmd_pitch_ftc", "cmd_torque_ftc")),
-))
+),  # the simulated turbine and its sensor-fault injector: one piece of simulated hardware
+   placements={"plant_injector": (("plant", "fault_injector"),)})
 
 
 #: The chapter-5 graph: CART plant -> wind estimator -> region-II torque law ->

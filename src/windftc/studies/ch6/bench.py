@@ -33,16 +33,24 @@ def ch6_bench(out: Path, graph: bool = True, graph_seconds: float = 1.0) -> dict
         row(f"{name}: in-process fused ({sc.duration:g} s)",
              f"{r.wall_time:7.2f} s  {r.realtime_factor:9.1f}x real time "
              f"({r.wall_time / r.steps * 1e6:.2f} us/step)")
-        if graph_seconds > 0:
+        for placement in (("default", "separate") if graph_seconds > 0 else ()):
             g_sc = sc.with_overrides(duration=graph_seconds)
-            gdir = out / f"bench-graph-{name}"
+            gdir = out / f"bench-graph-{name}-{placement}"
             shutil.rmtree(gdir, ignore_errors=True)
-            run = run_graph(g_sc, gdir, _params(g_sc))
-            stepping = stepping_time((gdir / "logs" / "plant.log").read_text().splitlines())
+            run = run_graph(g_sc, gdir, _params(g_sc), placement=placement)
+            log = (gdir / "logs" / "plant.log").read_text().splitlines()
+            stepping = stepping_time(log)
             rtf = g_sc.duration / stepping
-            res[name]["graph"] = rtf
-            row(f"{name}: graph lockstep, {len(scenario_diagram(sc).blocks)} nodes ({graph_seconds:g} s)",
+            res[name][f"graph_{placement}"] = rtf
+            dia = scenario_diagram(sc)
+            procs = dia.processes(placement)
+            target = 5.0 if placement == "default" else 1.0
+            row(f"{name}: graph lockstep, {placement} placement, {len(procs)} processes "
+                f"({graph_seconds:g} s)",
                  f"{rtf:7.3f}x real time while stepping ({stepping:.1f} s, "
                  f"{g_sc.n_steps / stepping:,.0f} samples/s; complete {not run.incomplete})",
-                 ">= 1x (5 kHz real time)", rtf >= 1.0)
+                 f">= {target:g}x", rtf >= target)
+            timing = [ln.split("per sync interval ", 1)[1] for ln in log if "per sync interval " in ln]
+            if timing:  # the container's split of one 10 ms interval
+                row("  container, per 100 Hz interval", timing[-1].strip())
     return res
