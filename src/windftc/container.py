@@ -118,10 +118,6 @@ class Plan:
                                for k in self.outputs}
         self._ext_ratios = tuple(sorted({schedule.topic_ratio(e) for e in self.external}))
 
-    def sync(self, k: int) -> bool:
-        """Is sample ``k`` one where an outside input is waited for?"""
-        return any(k % self.schedule.topic_ratio(e) == 0 for e in self.external) or k == 0
-
     def next_sync(self, k: int, last: int) -> int:
         """First sync sample after ``k`` (``last + 1`` if none is left)."""
         ratios = self._ext_ratios
@@ -281,7 +277,7 @@ class Engine:
 # ---------------------------------------------------------------------- ROS side
 
 
-def _frame_rows(times: np.ndarray, k0: int, vals: np.ndarray, ratio: int) -> np.ndarray:
+def _rows_of(times: np.ndarray, k0: int, vals: np.ndarray, ratio: int) -> np.ndarray:
     ks = np.arange(k0, k0 + len(vals))
     m = ks % ratio == 0
     return np.column_stack([times[ks[m]], vals[m]])
@@ -388,7 +384,6 @@ def _hosted_class():
             super().__init__(name)
             self.container = container
             self.scenario_name = self.declare_parameter("scenario", "thesis_ch6_ase").value
-            self.steps_note = 0
 
         def setup(self, block, sc) -> None:
             self.block = block
@@ -532,8 +527,7 @@ def _hosted_class():
             """The sample ``k`` outputs of phase A (and /clock) for the outside readers."""
             c = self.container
             t = float(c.times[k])
-            if c.plan.clock_framed or True:
-                self.clock.publish(t)
+            self.clock.publish(t)  # once per sync sample (framed plant) or per sample
             for n in c.nodes:
                 if n.get_name() not in c.plan.phase_a:
                     continue
@@ -591,7 +585,7 @@ def _hosted_class():
                     vals = rows[key]
                     ratio = c.schedule.topic_ratio(key)
                     if key in plan.framed:
-                        fr = _frame_rows(times, k0, vals, ratio)
+                        fr = _rows_of(times, k0, vals, ratio)
                         if len(fr):
                             self._frame_buf.setdefault(key, []).append(fr)
                             self._frame_rows[key] = self._frame_rows.get(key, 0) + len(fr)

@@ -128,3 +128,38 @@ def test_input_sets_wait_for_a_slow_input_on_its_samples_only():
     slow = InputSets(("raw",), base, 50, {"raw": 1})
     assert not slow.offer("raw", 7 * base, "x") and slow.not_own == 1 and slow.pop() is None
     assert slow.offer("raw", 100 * base, "y") and slow.pop() == (100 * base, ["y"])
+
+
+def test_container_engine_equals_the_fused_loop():
+    """The container's compiled loop (its blocks in fused order, phase A / wait / phase B at the
+    samples an outside input is due) gives the fused loop's ports, fed the outside 100 Hz inputs."""
+    from windftc.container import Engine, Plan
+
+    sc = _ch6(0.05)
+    times = sample_times(sc)
+    keys = CH6.vector_topics
+    ref_c = build_components(sc)
+    ref = FusedLoop(CH6, ref_c, times, keys).run_chunk(len(times))
+    comps = build_components(sc)
+    for c in comps.values():
+        c.reset()
+    group = ("plant", "dfig_fault_injector", "dfig_current_observer", "dfig_current_controller")
+    plan = Plan(CH6, CH6.schedule(sc.dt, comps), group)
+    assert set(plan.external) == {"dfig_current_ref", "dfig_load"}
+    assert plan.phase_a == ("plant", "dfig_fault_injector", "dfig_current_observer")
+    assert set(plan.framed) == {"dfig_raw", "dfig_sensors", "dfig_fault_state", "dfig_current_est",
+                                "dfig_rotor_voltage"}
+    eng = Engine(plan, comps, times)
+    got = {k: [] for k in plan.outputs}
+    k = eng.start()
+    while k is not None:
+        # phase A of sample k is out: the outside blocks' inputs at k (their samples only)
+        assert np.array_equal(eng.ports["dfig_raw"], ref["dfig_raw"][k])
+        if k % 50 == 0:
+            for key in plan.external:
+                eng.set_input(key, ref[key][k])
+        k0, rows, k = eng.advance()
+        for key, v in rows.items():
+            got[key].append(v.copy())
+    for key in plan.outputs:
+        assert np.array_equal(np.vstack(got[key]), ref[key]), key
