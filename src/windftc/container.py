@@ -452,6 +452,7 @@ def _hosted_class():
             self.progress = bool(p("progress", False).value)
             self.max_lead = int(p("max_lead_steps", 2000).value)
             self.retransmit_timeout = float(p("retransmit_timeout", 0.03).value)
+            self.frame_rows = max(1, int(p("frame_rows", FRAME_ROWS).value))
             if not bool(p("lockstep", True).value):
                 from windftc_interfaces.config import ConfigError
 
@@ -600,12 +601,14 @@ def _hosted_class():
                         o.publish(t, vals[i])
 
         def _flush_frames(self, force: bool = False) -> None:
-            """Publish the rows gathered per framed port once there are ``FRAME_ROWS`` of them
-            (fewer messages: each publish costs the same whatever its size, here)."""
+            """Publish the rows gathered per framed port once there are ``frame_rows`` of them
+            (parameter of the plant's node, default :data:`FRAME_ROWS`: fewer, larger
+            messages, since a publish costs about the same whatever its size here)."""
             c = self.container
             for node in c.nodes:
                 for key, pub in node.frames.items():
-                    if self._frame_rows.get(key, 0) >= FRAME_ROWS or (force and self._frame_buf.get(key)):
+                    if self._frame_rows.get(key, 0) >= self.frame_rows or \
+                            (force and self._frame_buf.get(key)):
                         publish_reliably(pub, cdr.encode_frame(np.vstack(self._frame_buf.pop(key))))
                         self._frame_rows[key] = 0
 

@@ -8,6 +8,7 @@ one sync interval (50 samples) per answer, driven by events only.  A live
 ``set_parameters`` on the hosted ``dfig_current_controller`` node then limits
 the rotor voltage: every sample of the next interval, read from the frames,
 stays within the new limit (the saturation of eq. 6-25's law, ``u_max``).
+Frames are gathered per 50 rows here (``frame_rows``), one per interval.
 """
 from __future__ import annotations
 
@@ -59,7 +60,7 @@ def test_container_nodes_take_live_parameters_and_publish_frames():
     ref = simulate(sc.with_overrides(duration=0.002), keep=("dfig_current_ref", "dfig_load"))
     cref, load = ref.signals["dfig_current_ref"].values[0], ref.signals["dfig_load"].values[0]
     proc = subprocess.Popen([sys.executable, "-m", "windftc.container", "--blocks", *GROUP,
-                             "--ros-args", "-p", f"scenario:={SCEN}"],
+                             "--ros-args", "-p", f"scenario:={SCEN}", "-p", "frame_rows:=50"],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     rclpy.init()
     node = rclpy.create_node("container_probe")
