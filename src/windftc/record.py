@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 from typing import Dict, Optional, Sequence
 
+import numpy as np
 import rclpy
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -59,7 +60,9 @@ def msg_class(msg_type: str):
 class Recorder(Node):
     def __init__(self, bagdir: Path, keys: Sequence[str] = RECORDED,
                  wait_for: Sequence[str] = (), snapshots: Optional[dict] = None,
-                 idle_close: float = 1.0, dt: Optional[float] = None):
+                 idle_close: float = 1.0, dt: Optional[float] = None,
+                 periods: Optional[Dict[str, float]] = None, framed: Sequence[str] = (),
+                 clock_frames: Optional[str] = None):
         super().__init__("windftc_recorder")
         topics = [TOPICS[k] for k in keys]
         # zstd chunks, as the in-process runner: BagWriter.write sustains ~0.8 M msg/s
@@ -79,16 +82,31 @@ class Recorder(Node):
         self._last_msg = time.monotonic()
         self.idle_close = idle_close
         self.subs = {}
+        self.framed = tuple(framed)
+        self.clock_frames = clock_frames
+        self.frames = 0
         for t in topics:
+            if t.key in self.framed or (t.key == "clock" and clock_frames):
+                continue  # written from the frames (below)
             stamped = t.msg_type in _STAMPED
             guard = StampGuard(1.0 / t.rate_hz if t.rate_hz > 0 else 0.0) if stamped else None
             if guard is not None and dt:
                 guard.widen(dt)
+            if guard is not None and (periods or {}).get(t.key):
+                guard.widen(periods[t.key])  # a held topic: one message per its block's period
             holder: list = []
             self.subs[t.key] = self.create_subscription(
                 msg_class(t.msg_type), t.name, self._make_cb(t.name, guard, t.key == "clock", holder),
                 qos_profile(t.qos), raw=True)
             holder.append(self.subs[t.key])
+        from std_msgs.msg import Float64MultiArray
+
+        from windftc_interfaces.contract import frame_topic
+
+        for key in self.framed:
+            self.subs[key] = self.create_subscription(
+                Float64MultiArray, frame_topic(key), self._make_frame_cb(key),
+                qos_profile(TOPICS[key].qos), raw=True)
         self.create_subscription(String, TOPICS["run_status"].name, self._on_status,
                                  qos_profile(TOPICS["run_status"].qos))
         self.ready_pub = self.create_publisher(String, TOPICS["recorder_ready"].name,
@@ -97,6 +115,10 @@ class Recorder(Node):
         self._matched_at: Optional[float] = None
         self._progress_topics = [TOPICS[k].name for k in wait_for
                                  if TOPICS[k].msg_type in _STAMPED]
+        # a held topic's last message covers the samples up to its next one
+        base_ns = int(round((dt or 0.0) * 1e9))
+        self._covers_ns = {TOPICS[k].name: max(0, int(round(p * 1e9)) - base_ns)
+                           for k, p in (periods or {}).items() if k in TOPICS}
         self.progress_pub = self.create_publisher(Clock, TOPICS["recorder_progress"].name,
                                                   qos_profile(TOPICS["recorder_progress"].qos))
         self._ready = False
@@ -135,6 +157,45 @@ class Recorder(Node):
             write(name, ns, data)
         return cb
 
+    def _make_frame_cb(self, key: str):
+        """Frames of ``key`` (a container's fast port): every row becomes the sample's own
+        contract message, byte for byte what a node publishing it would have sent."""
+        write = self.writer.write
+        name = TOPICS[key].name
+        names = TOPICS[key].channel_names
+        clock = TOPICS["clock"].name if key == self.clock_frames else None
+        last = self.last_ns
+
+        def cb(data: bytes) -> None:
+            self.received += 1
+            self._last_msg = time.monotonic()
+            try:
+                rows = cdr.decode_frame(data)
+            except (ValueError, struct.error) as exc:
+                self.bad_stamps[name] = self.bad_stamps.get(name, 0) + 1
+                self.get_logger().warning(f"{name}: undecodable frame ({exc}): not written",
+                                          throttle_duration_sec=2.0)
+                return
+            ns = cdr.time_ns_many(rows[:, 0])
+            keep = ns > last.get(name, -1)  # a re-sent frame: its rows are written once
+            self.duplicates += int(np.count_nonzero(~keep))
+            if not np.any(keep):
+                return
+            rows, ns = rows[keep], ns[keep]
+            msgs = cdr.encode_joint_state_many(names, rows[:, 0], rows[:, 1:])
+            clocks = cdr.encode_clock_many(rows[:, 0]) if clock else None
+            for i in range(len(ns)):
+                n_i = int(ns[i])
+                if clock:
+                    write(clock, n_i, clocks[i].tobytes())
+                    self.clock_ns = n_i
+                write(name, n_i, msgs[i].tobytes())
+            last[name] = int(ns[-1])
+            if clock:
+                last[clock] = int(ns[-1])
+            self.frames += 1
+        return cb
+
     def _on_status(self, msg: String) -> None:
         if msg.data.startswith("done") and self._done_at is None:
             self._done_at = time.monotonic()
@@ -152,9 +213,9 @@ class Recorder(Node):
             else:
                 self._matched_at = None
         if self._progress_topics and all(n in self.last_ns for n in self._progress_topics):
-            oldest = min(self.last_ns[n] for n in self._progress_topics)
-            self.progress_pub.publish(cdr.encode_clock(oldest * 1e-9))
             newest = max(self.last_ns[n] for n in self._progress_topics)
+            oldest = min(self._covered(n, newest) for n in self._progress_topics)
+            self.progress_pub.publish(cdr.encode_clock(oldest * 1e-9))
             if (oldest, newest) != self._progress_written:
                 # for the launcher (no ROS there): how far the slowest topic is behind
                 self._progress_written = (oldest, newest)
@@ -165,12 +226,20 @@ class Recorder(Node):
             # Quiet after 'done'.  A sample the transport dropped under load is repaired by
             # the reliable protocol only at the writer's next heartbeat (seconds): while the
             # stamped topics do not all end at the same sample, wait (at most STRAGGLER_WAIT).
-            ends = {self.last_ns.get(n) for n in self._progress_topics}
+            newest = max((self.last_ns[n] for n in self._progress_topics if n in self.last_ns),
+                         default=None)
+            ends = {None if n not in self.last_ns else self._covered(n, newest)
+                    for n in self._progress_topics}
             if len(ends) > 1 and time.monotonic() - self._done_at < STRAGGLER_WAIT:
                 return
             from windftc_interfaces.fastspin import request_stop
 
             request_stop()  # main() closes the bag outside any callback
+
+    def _covered(self, name: str, newest: int) -> int:
+        """Last sample (ns) topic ``name`` has delivered: its last stamp, or for a held topic
+        the samples its last message holds (up to ``newest``)."""
+        return min(self.last_ns[name] + self._covers_ns.get(name, 0), newest)
 
     def close(self) -> Path:
         path = self.writer.close()
@@ -194,6 +263,14 @@ def main(argv=None) -> int:
                     help="topic keys that must have a publisher before 'ready' is announced")
     ap.add_argument("--dt", type=float, help="the run's sample time (s), if longer than the "
                     "topics' contract periods: stamps advance by it")
+    ap.add_argument("--period", action="append", default=[], metavar="KEY=SECONDS",
+                    help="a topic published once per SECONDS (a block slower than --dt): its "
+                    "stamps advance by that")
+    ap.add_argument("--framed", nargs="*", default=[], metavar="KEY",
+                    help="topics published as frames (<topic>/frames, a container's fast ports): "
+                    "every row is written as the sample's own message")
+    ap.add_argument("--clock-frames", metavar="KEY",
+                    help="write /clock from the rows of this framed topic (not from /clock)")
     ap.add_argument("--snapshot", action="append", default=[], metavar="FILE",
                     help="YAML file copied beside the bag (scenario, params, run info)")
     args, ros_args = ap.parse_known_args(argv)
@@ -213,7 +290,15 @@ def main(argv=None) -> int:
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    node = Recorder(args.bagdir, args.topics, args.wait_for, snaps, dt=args.dt)
+    periods = {}
+    for item in args.period:
+        key, _, sec = item.partition("=")
+        try:
+            periods[key] = float(sec)
+        except ValueError:
+            ap.error(f"--period {item!r}: expected KEY=SECONDS")
+    node = Recorder(args.bagdir, args.topics, args.wait_for, snaps, dt=args.dt, periods=periods,
+                    framed=args.framed, clock_frames=args.clock_frames)
     try:
         spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
