@@ -4,8 +4,8 @@
   layout, the applied commands recorded, report works, every node stops at the duration.
 * The plant alone in wall-clock mode: safe state held while it logs what it waits for; the
   supervisor through the node (arm, command timeout, re-arm on commands + ``reset``).
-* Drill: SIGKILL the pitch controller mid-run at 16 m/s: safe within 3 periods, no
-  overspeed above 1.1 x nominal, recovery after restart + reset.
+* Drill: SIGKILL the pitch controller mid-run at 16 m/s: safe within the command timeout,
+  no overspeed above 1.1 x nominal, automatic re-arm after a restart.
 * Drill: 10 % of the estimates lost between observer and pitch controller in lockstep.
 """
 from __future__ import annotations
@@ -97,25 +97,43 @@ def test_plant_alone_wallclock_and_supervisor_through_the_node(ros):
         pubs, on, resp = _responder(node)
         assert spin_until(ex, lambda: applied[-1].position[APPLIED["safe"]] == 0.0, 20)
         assert applied[-1].position[APPLIED["beta_ref1"]] == pytest.approx(0.1)
-        # Commands stop: safe within timeout_periods (3) of the last command.
+        # Commands stop: safe after timeout_periods (default 10) without a command, the last
+        # one held until then.
         n0 = len(applied)
         on[0] = False
         assert spin_until(ex, lambda: any(m.position[APPLIED["safe"]] == 1.0 for m in applied[n0:]), 10)
         trip = next(m for m in applied[n0:] if m.position[APPLIED["safe"]] == 1.0)
         assert trip.position[APPLIED["cause"]] == 1.0  # pitch command timeout
-        assert trip.position[APPLIED["cmd_age"]] == 3.0
-        # Commands resume: still safe until an explicit reset.
+        assert trip.position[APPLIED["cmd_age"]] == 10.0
+        held = [m for m in applied[n0:] if 0 < m.position[APPLIED["cmd_age"]] < 10]
+        assert held and all(m.position[APPLIED["beta_ref1"]] == pytest.approx(0.1) for m in held)
+        # Commands resume: it re-arms by itself after rearm_periods (default 100) of commands.
         on[0] = True
         n1 = len(applied)
-        assert spin_until(ex, lambda: len(applied) > n1 + 20
-                          and applied[-1].position[APPLIED["cmd_age"]] == 0.0, 10)
-        assert applied[-1].position[APPLIED["safe"]] == 1.0
-        reset = node.create_publisher(String, TOPICS["supervisor_command"].name,
-                                      qos_profile(TOPICS["supervisor_command"].qos))
-        assert spin_until(ex, lambda: reset.get_subscription_count() > 0)
-        reset.publish(String(data="reset"))
+        assert spin_until(ex, lambda: len(applied) > n1
+                          and applied[-1].position[APPLIED["safe"]] == 0.0, 20), "no automatic re-arm"
+        seq = applied[n1:]
+        i_arm = next(i for i, m in enumerate(seq) if m.position[APPLIED["safe"]] == 0.0)
+        flowing = 0
+        for m in reversed(seq[:i_arm + 1]):
+            if m.position[APPLIED["cmd_age"]] >= 10:
+                break
+            flowing += 1
+        assert flowing >= 100, flowing  # not before 100 periods of commands within the timeout
+        assert all(m.position[APPLIED["safe"]] == 1.0 for m in seq[:i_arm])
+        assert spin_until(ex, lambda: diags.get("plant", "supervisor automatic re-arms") == "1")
+        # An explicit trip: commands keep flowing, yet it stays safe until 'reset'.
+        cmd = node.create_publisher(String, TOPICS["supervisor_command"].name,
+                                    qos_profile(TOPICS["supervisor_command"].qos))
+        assert spin_until(ex, lambda: cmd.get_subscription_count() > 0)
+        cmd.publish(String(data="trip"))
+        assert spin_until(ex, lambda: applied[-1].position[APPLIED["cause"]] == 5.0, 10)
+        n2 = len(applied)
+        assert spin_until(ex, lambda: len(applied) > n2 + 150, 20)
+        assert all(m.position[APPLIED["safe"]] == 1.0 for m in applied[n2:])
+        cmd.publish(String(data="reset"))
         assert spin_until(ex, lambda: applied[-1].position[APPLIED["safe"]] == 0.0, 10)
-        assert spin_until(ex, lambda: diags.get("plant", "supervisor trips") == "1")
+        assert spin_until(ex, lambda: diags.get("plant", "supervisor trips") == "2")
     finally:
         out = stop(proc)
         if "resp" in locals():  # the next test must not hear this stand-in controller
@@ -137,8 +155,9 @@ def start_controllers(sc: str) -> dict:
 
 
 def test_drill_sigkill_pitch_controller_wallclock(ros, tmp_path):
-    """At 16 m/s (tune_region3) kill -9 the pitch controller: the plant goes safe within 3
-    periods, omega_g stays below 1.1 x nominal, and after a restart + reset it runs again."""
+    """At 16 m/s (tune_region3) kill -9 the pitch controller: the plant goes safe within the
+    command timeout (timeout_periods, 10), omega_g stays below 1.1 x nominal, and a restarted
+    controller re-arms it by itself (a timeout trip: rearm_periods of commands, no reset)."""
     node, ex = ros
     sc = "scenario:=tune_region3"
     procs = {"plant": start("windftc_plant.plant_node", sc, "lockstep:=false", "duration:=60.0")}
@@ -164,22 +183,27 @@ def test_drill_sigkill_pitch_controller_wallclock(ros, tmp_path):
         trip = next(m for m in applied if stamp(m) > t_last_cmd and m.position[APPLIED["safe"]] == 1.0)
         periods = round((stamp(trip) - t_last_cmd) / 0.01)
         assert trip.position[APPLIED["cause"]] == 1.0
-        assert periods <= 3, periods
+        assert periods <= 10, periods
         # 5 s of the safe state: feathering at the rate limit, torque ramping, no overspeed
         t_trip = stamp(trip)
         assert spin_until(ex, lambda: truth and stamp(truth[-1]) >= t_trip + 5.0, 30)
         w = np.array([m.position[layout("truth").index("omega_g")] for m in truth if stamp(m) >= t_trip - 1])
         assert w.max() < 1.1 * 162.0, w.max()
-        # restart + reset: armed again
+        # restart: armed again by itself once its commands have flowed for 100 periods
         procs["pitch_controller"] = start("windftc_control.pitch_node", sc)
-        reset = node.create_publisher(String, TOPICS["supervisor_command"].name,
-                                      qos_profile(TOPICS["supervisor_command"].qos))
-        n0 = len(cmds)
-        assert spin_until(ex, lambda: len(cmds) > n0 + 5 and reset.get_subscription_count() > 0, 60)
-        reset.publish(String(data="reset"))
-        assert spin_until(ex, armed, 20), "did not re-arm after restart + reset"
+        n0 = len(applied)
+        assert spin_until(ex, lambda: len(applied) > n0 and armed(), 60), "no re-arm after the restart"
+        seq = applied[n0:]
+        i_arm = next(i for i, m in enumerate(seq) if m.position[APPLIED["safe"]] == 0.0)
+        flowing = 0  # periods of commands within the timeout, as the plant saw them
+        for m in reversed(seq[:i_arm + 1]):
+            if m.position[APPLIED["cmd_age"]] >= 10:
+                break
+            flowing += 1
+        assert flowing >= 100, flowing
         print(f"drill: safe {periods} periods after the last pitch command; "
-              f"max omega_g {w.max():.2f} rad/s in 5 s of safe state; re-armed at t={stamp(applied[-1]):.2f} s")
+              f"max omega_g {w.max():.2f} rad/s in 5 s of safe state; re-armed by itself "
+              f"after {flowing} periods of the restarted controller's commands")
     finally:
         for p in procs.values():
             stop(p)
@@ -263,9 +287,8 @@ def test_duration_stops_every_node_and_run_status(ros):
 def test_drill_lossy_relay_wallclock_metrics_within_5_percent(tmp_path):
     """10 % of the estimates dropped on the way to the pitch controller in wall-clock mode:
     the plant holds the last command for each lost period (counted as missed), the loop stays
-    stable and mean power / RMS speed error stay within 5 % of the clean wall-clock run.
-    (``timeout_periods`` 10 here: with 3, three losses in a row, p = 1e-3 per period, trip the
-    supervisor, which is its job.)"""
+    stable and mean power / RMS speed error stay within 5 % of the clean wall-clock run, with
+    the supervisor's defaults (timeout_periods 10 rides through isolated losses)."""
     from windftc.bag import read_run
     from windftc.study import params_snapshot as _params
     from windftc.graph import run_graph

@@ -17,9 +17,11 @@ Wall clock (``lockstep:=false``): a timer steps the plant every ``dt /
 realtime_factor`` seconds (HIL style); nothing waits for anything.  A
 command that is late or missing is held and counted as a missed period;
 the :mod:`~windftc_plant.supervisor` goes to the safe state (feather, torque
-ramped down) after ``timeout_periods`` missed periods or on overspeed, and
+ramped down) after ``timeout_periods`` (10) missed periods or on overspeed, and
 before the first commands arrive (the plant runs alone, logging what it
-waits for).  ``reset`` on ``/windftc/supervisor/command`` re-arms it.  What
+waits for).  After a timeout it re-arms by itself once commands flow again
+for ``rearm_periods`` (100); after an overspeed or a ``trip``, ``reset`` on
+``/windftc/supervisor/command`` re-arms it.  What
 was applied, the supervisor state, the command age, the missed periods and
 the sample-to-command latency are published on ``/windftc/plant/applied``.
 The supervisor is on in wall-clock mode; in lockstep only with
@@ -158,7 +160,8 @@ class PlantNode(WindftcNode):
         self.get_logger().info(
             f"scenario '{sc.name}': {self.n_steps} steps of {sc.dt:g} s, "
             f"{'lockstep' if self.lockstep else 'wall clock'}"
-            + (f", supervisor on (timeout {self.supervisor.timeout_periods} periods, overspeed "
+            + (f", supervisor on (timeout {self.supervisor.timeout_periods} periods, re-arm after "
+               f"{self.supervisor.rearm_periods} periods of commands, overspeed "
                f"> {self.supervisor.limit:.1f} rad/s)" if self.supervisor else ""))
 
     def _warm_up(self) -> None:
@@ -482,6 +485,7 @@ class PlantNode(WindftcNode):
         if self.supervisor is not None:
             s = self.supervisor
             out.update({"supervisor": s.status(), "supervisor trips": str(s.trips),
+                        "supervisor automatic re-arms": str(s.rearms),
                         "supervisor reset pending": str(s.reset_pending)})
         lat = self.latency_summary()
         if lat:

@@ -4,18 +4,43 @@ Pure NumPy, no ROS: the plant node calls :meth:`Supervisor.step` once per
 period with what it knows (age of the newest pitch and torque commands in
 periods, the generator speed, the commands) and applies what it returns.
 
-* **Armed**: the commands pass through unchanged.
-* **Trip** when a command is ``timeout_periods`` periods old (default 3,
-  after ros2_control's command timeouts), when ``omega_g`` exceeds
-  ``overspeed_factor`` x nominal (default 1.1), or on an explicit ``trip``.
+* **Armed**: the commands pass through unchanged.  A late or lost command
+  is *held* by the plant (the newest accepted command stays in force) and
+  counted as a missed period; the supervisor only watches its age.
+* **Trip** when a command is ``timeout_periods`` periods old, when
+  ``omega_g`` exceeds ``overspeed_factor`` x nominal (default 1.1), or on an
+  explicit ``trip``.
 * **Safe state** (after NREL ROSCO's shutdown mode): every blade commanded
   to feather (``beta_max``; the actuator then moves at its rate limit, the
   maximum rate) and the torque reference ramped from its last applied value
   to zero at ``torque_ramp`` N*m/s.
-* **Re-arm** only when both commands are fresh again (age 0), the speed is
-  below the limit and a ``reset`` has been requested (the request stays
-  pending until then).  The start-up state is "no commands yet" (cause 4),
-  which arms by itself on the first fresh commands.
+* **Re-arm.**  The start-up state is "no commands yet" (cause 4), which arms
+  by itself on the first fresh commands.  After a *command timeout* it
+  re-arms by itself once both commands have stayed younger than
+  ``timeout_periods`` for ``rearm_periods`` consecutive periods, this
+  period's are fresh (age 0) and the speed is below the overspeed limit
+  (``rearm_periods`` 0: never by itself).  After an *overspeed* or an
+  explicit ``trip`` it re-arms only on ``reset`` (the request stays pending
+  until the commands are fresh and the speed is below the limit); a
+  ``reset`` also re-arms a timeout trip at once.
+
+The policy (issue 20, item 11).  A timeout trips on the *absence* of
+commands, and that cause is observable: once commands flow again for
+``rearm_periods`` the cause is gone, so the supervisor may lift the safe
+state itself (a restarted controller, a link that came back).  An overspeed
+trip happens while fresh commands were being applied, so fresh commands are
+no evidence that its cause is gone; an explicit ``trip`` is an operator's
+decision.  Both need an operator's ``reset``.
+
+The default timeout is 10 periods (0.1 s at 100 Hz).  With independent
+losses of probability ``p`` per period a run of ``n`` losses in a row
+occurs about ``p**n`` per period: at 10 % loss, ``n`` = 3 trips about once
+per 1000 periods (10 s at 100 Hz; ros2_control's 3-period default was meant
+for a loss-free bus), ``n`` = 10 once per 1e10 periods (3 years).  A 4-6
+period scheduler stall of a loaded host is ridden through too.  The cost
+is bounded: a lost controller holds its last command for 0.1 s before the
+blades start to feather, during which the rotor (inertia time constant of
+seconds) barely moves; the overspeed trip is independent of the timeout.
 """
 from __future__ import annotations
 
@@ -33,8 +58,13 @@ CAUSES = {NONE: "armed", PITCH_TIMEOUT: "pitch command timeout",
           NO_COMMANDS: "no commands yet", FORCED: "trip command"}
 
 SCHEMA = ParamSchema([
-    Param("timeout_periods", 3, "1", "command timeout: periods without a fresh pitch or torque "
-          "command before the safe state", low=1, high=1000, kind="int"),
+    Param("timeout_periods", 10, "1", "command timeout: periods without a fresh pitch or torque "
+          "command before the safe state (the last command is held meanwhile); 10 rides through "
+          "isolated losses and scheduler stalls", low=1, high=1000, kind="int"),
+    Param("rearm_periods", 100, "1", "automatic re-arm after a command timeout: consecutive "
+          "periods with both commands younger than timeout_periods (and the last one fresh) "
+          "before the safe state is lifted; 0 = only on 'reset'.  Overspeed and 'trip' always "
+          "need 'reset'", low=0, high=1000000, kind="int"),
     Param("overspeed_factor", 1.1, "1", "overspeed trip: omega_g above this x nominal",
           low=1.0, high=2.0),
     Param("torque_ramp", 3000.0, "N*m/s", "safe state: generator torque ramp-down rate",
@@ -46,14 +76,15 @@ class Supervisor:
     """The supervisor of one plant; ``dt`` (s), ``beta_max`` (rad), ``omega_nom`` (rad/s)."""
 
     def __init__(self, dt: float, beta_max: float, omega_nom: float,
-                 timeout_periods: int = 3, overspeed_factor: float = 1.1,
-                 torque_ramp: float = 3000.0):
+                 timeout_periods: int = 10, overspeed_factor: float = 1.1,
+                 torque_ramp: float = 3000.0, rearm_periods: int = 100):
         self.dt = float(dt)
         self.beta_max = float(beta_max)
         self.omega_nom = float(omega_nom)
         self.timeout_periods = int(timeout_periods)
         self.overspeed_factor = float(overspeed_factor)
         self.torque_ramp = float(torque_ramp)
+        self.rearm_periods = int(rearm_periods)
         self.out_pitch = np.zeros(3)
         self.out_torque = np.zeros(1)
         self.reset()
@@ -63,6 +94,8 @@ class Supervisor:
         self.cause = NO_COMMANDS
         self.reset_pending = False
         self.trips = 0
+        self.rearms = 0  # automatic re-arms after a command timeout
+        self.flowing = 0  # consecutive periods with both commands within the timeout
         self.tripped_at: Optional[float] = None
         self.tau_applied: Optional[float] = None
 
@@ -93,7 +126,10 @@ class Supervisor:
         ``beta_cmd`` / ``tau_cmd``: the newest commands (None if none yet);
         ``tau_now``: the torque in force (start of the ramp).
         """
-        fresh = pitch_age == 0 and torque_age == 0 and beta_cmd is not None and tau_cmd is not None
+        have = beta_cmd is not None and tau_cmd is not None
+        fresh = pitch_age == 0 and torque_age == 0 and have
+        within = have and max(pitch_age, torque_age) < self.timeout_periods
+        self.flowing = self.flowing + 1 if within else 0
         over = not (omega_g <= self.limit)  # NaN counts as overspeed
         if over:
             self._trip(OVERSPEED, t)
@@ -104,6 +140,10 @@ class Supervisor:
                 self._trip(TORQUE_TIMEOUT, t)
         elif fresh and (self.cause == NO_COMMANDS or self.reset_pending):
             self.safe, self.cause, self.reset_pending = False, NONE, False
+        elif (fresh and self.cause in (PITCH_TIMEOUT, TORQUE_TIMEOUT) and self.rearm_periods > 0
+              and self.flowing >= self.rearm_periods):
+            self.safe, self.cause = False, NONE
+            self.rearms += 1
         if self.safe:
             start = self.tau_applied if self.tau_applied is not None else tau_now
             self.out_pitch[:] = self.beta_max
