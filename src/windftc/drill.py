@@ -1,4 +1,4 @@
-"""``windftc drill {stamp,zero-length,fuzz} SCENARIO``: attack a live graph, print the verdict.
+"""``windftc drill {stamp,zero-length,fuzz,loss,kill} SCENARIO``: attack a live graph, print the verdict.
 
 The drills of issue 20, for a user to check their own setup.  The graph runs as
 ``windftc run`` runs it (lockstep, or ``--clock wall``); a drill node in this
@@ -15,21 +15,44 @@ process watches ``/windftc/sensors`` and, at sample time ``--at``, injects:
 Verdict PASS when the run completes (every topic has every sample, the plant
 did not freeze), the bag spans exactly the scenario (no bogus stamp in it), and,
 for ``stamp`` and ``fuzz``, the nodes reading ``/windftc/sensors`` logged the
-rejection.  Exit status 0 on PASS, 1 on FAIL, 2 on bad input.
+rejection.
+
+Two drills run the graph differently (:func:`run_loss`, :func:`run_kill`):
+
+* ``loss``: a clean run, then the same run with a lossy relay
+  (:mod:`windftc.relay`, seeded) between topic ``--topic`` (default
+  ``estimates``) and the node ``--node`` (default ``pitch_controller``), dropping
+  a fraction ``--loss`` (default 0.1).  Lockstep: PASS when the lossy run is bit
+  for bit the clean one.  Wall clock: PASS when the supervisor never trips once
+  armed and ||P_g - P_g,opt||_2, mean power and RMS speed error are within
+  ``--tolerance`` (default 5 %) of the clean run made just before.
+* ``kill``: SIGKILL of node ``--node`` (a block of the diagram or ``recorder``)
+  at sample time ``--at``.  PASS when the run ends within ``--bound`` s (default
+  30) of the kill with one error line naming the node and the signal, and the
+  bag reads back without a gap up to the kill; in wall-clock mode, for a node
+  the commands depend on, also when the plant reached the safe state within the
+  supervisor's command timeout and omega_g stayed below the overspeed limit.
+
+Exit status 0 on PASS, 1 on FAIL, 2 on bad input.
 """
 from __future__ import annotations
 
 import argparse
 import math
+import os
+import queue
 import random
+import signal
+import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
-from typing import List, Optional
+from typing import Dict, List, Optional, Tuple
 
 from windftc_interfaces.config import ConfigError
 
-DRILLS = ("stamp", "zero-length", "fuzz")
+DRILLS = ("stamp", "zero-length", "fuzz", "loss", "kill")
 
 
 def _payloads(kind: str, data: bytes, bit: int, rng: random.Random) -> List[bytes]:
@@ -138,12 +161,7 @@ def run_drill(kind: str, scenario: str, duration: float, at: float, bit: int = 2
     from .study import params_snapshot as _params
     from .graph import GraphFailure, run_graph
 
-    if kind not in DRILLS:
-        raise ConfigError("command line", "drill", f"unknown drill {kind!r} (one of {', '.join(DRILLS)})")
-    if not (math.isfinite(duration) and duration > 0):
-        raise ConfigError("command line", "--duration", f"must be a finite number > 0, got {duration!r}")
-    if not (math.isfinite(at) and 0 < at < duration):
-        raise ConfigError("command line", "--at", f"must lie inside the run (0, {duration:g}) s, got {at!r}")
+    _check_common(kind, duration, at)
     if not 0 <= bit < 30:
         raise ConfigError("command line", "--bit", f"must be a nanosec bit 0..29, got {bit}")
     sc = load_scenario(scenario).with_overrides(duration=duration)
@@ -182,21 +200,394 @@ def run_drill(kind: str, scenario: str, duration: float, at: float, bit: int = 2
     return 0 if ok else 1
 
 
+def _check_common(kind: str, duration: float, at: float) -> None:
+    if kind not in DRILLS:
+        raise ConfigError("command line", "drill", f"unknown drill {kind!r} (one of {', '.join(DRILLS)})")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ConfigError("command line", "--duration", f"must be a finite number > 0, got {duration!r}")
+    if not (math.isfinite(at) and 0 < at < duration):
+        raise ConfigError("command line", "--at", f"must lie inside the run (0, {duration:g}) s, got {at!r}")
+
+
+def _supervisor_params(timeout_periods: Optional[int], rearm_periods: Optional[int]) -> dict:
+    """Plant parameters of the supervisor given on the command line, checked by its SCHEMA."""
+    from windftc_plant.supervisor import SCHEMA
+
+    out = {}
+    for key, value in (("timeout_periods", timeout_periods), ("rearm_periods", rearm_periods)):
+        if value is None:
+            continue
+        p = SCHEMA[key]
+        if not p.low <= value <= p.high:
+            raise ConfigError("command line", "--" + key.replace("_", "-"),
+                              f"must lie in [{p.low:g}, {p.high:g}], got {value}")
+        out[key] = int(value)
+    return out
+
+
+def _verdict(checks: Dict[str, bool]) -> bool:
+    ok = all(checks.values())
+    print(f"  verdict: {'PASS' if ok else 'FAIL (' + ', '.join(k for k, v in checks.items() if not v) + ')'}")
+    return ok
+
+
+def _graph(sc, bagdir: Path, clock: str, timeout: float, **kw) -> Tuple[object, str]:
+    """``run_graph`` as ``windftc run`` runs it: ``(GraphRun or None, failure line or '')``."""
+    from .graph import GraphFailure, run_graph
+    from .study import params_snapshot
+
+    try:
+        run = run_graph(sc, bagdir, params_snapshot(sc), timeout=timeout, clock=clock, **kw)
+    except GraphFailure as exc:
+        return None, str(exc)
+    if run.interrupted:
+        return run, "interrupted (timeout)"
+    return run, ("incomplete recording: " + "; ".join(run.incomplete)) if run.incomplete else ""
+
+
+# ------------------------------------------------------------------------- loss
+def _start_relay(src: str, dst: str, p: float, seed: int, key: str) -> subprocess.Popen:
+    """The lossy relay in a process of its own, returned once it relays (its 'relaying' line)."""
+    proc = subprocess.Popen([sys.executable, "-m", "windftc.relay", src, dst, repr(p), "--seed",
+                             str(seed), "--key", key], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    lines: "queue.Queue[str]" = queue.Queue()
+
+    def pump() -> None:
+        for line in proc.stdout:  # type: ignore[union-attr]
+            lines.put(line)
+        lines.put("")
+    threading.Thread(target=pump, daemon=True, name="relay-stdout").start()
+    proc.lines = lines  # type: ignore[attr-defined]
+    deadline = time.monotonic() + 120.0
+    while time.monotonic() < deadline:
+        try:
+            line = lines.get(timeout=1.0)
+        except queue.Empty:
+            continue
+        if line.startswith("relaying"):
+            return proc
+        if line == "":
+            break
+    proc.kill()
+    proc.wait()
+    raise RuntimeError("the lossy relay did not start")
+
+
+def _stop_relay(proc: subprocess.Popen) -> Tuple[int, int]:
+    """Stop the relay; ``(dropped, seen)`` from its last line."""
+    proc.send_signal(signal.SIGINT)
+    try:
+        proc.wait(30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+    dropped = seen = 0
+    while True:
+        try:
+            line = proc.lines.get(timeout=5.0)  # type: ignore[attr-defined]
+        except queue.Empty:
+            break
+        if line == "":
+            break
+        if line.startswith("dropped "):
+            dropped, seen = int(line.split()[1]), int(line.split()[3])
+    return dropped, seen
+
+
+def loss_figures(bag: Path) -> Dict[str, float]:
+    """The figures the loss drill compares: ||P_g - P_g,opt||_2 (W), mean power (W), RMS speed
+    error over the run (rad/s), and, wall clock, missed periods and the safe time once armed."""
+    import numpy as np
+
+    from .bag import read_run
+    from .metrics import power_metrics, speed_metrics
+
+    run = read_run(bag)
+    pm, sm = power_metrics(run), speed_metrics(run)
+    out = {"pg_err_l2": pm["pg_err_l2"], "mean_power_W": pm["mean_power_W"],
+           "omega_g_rms_err_all": sm["omega_g_rms_err_all"]}
+    if "applied" in run.signals and len(run.signals["applied"]):
+        ap = run.signals["applied"]
+        safe = np.asarray(ap["safe"])
+        armed = np.flatnonzero(safe == 0.0)
+        out["missed"] = float(ap["missed"][-1])
+        out["safe_after_arm_periods"] = float((safe[armed[0]:] != 0.0).sum()) if armed.size else math.inf
+    return out
+
+
+def run_loss(scenario: str, duration: float, clock: str = "sim", loss: float = 0.1,
+             topic: str = "estimates", node: str = "pitch_controller", seed: int = 20,
+             bags: Path = Path("bags"), timeout: float = 900.0, tolerance: float = 0.05,
+             plant_params: Optional[dict] = None) -> int:
+    """The ``loss`` drill (see the module docstring); prints the verdict; 0 PASS, 1 FAIL."""
+    import numpy as np
+
+    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.contract import TOPICS
+    from windftc_interfaces.diagram import diagram
+
+    from .bag import new_run_id, read_run
+
+    if not (math.isfinite(loss) and 0.0 < loss < 1.0):
+        raise ConfigError("command line", "--loss", f"must lie in (0, 1), got {loss!r}")
+    if not (math.isfinite(tolerance) and tolerance > 0):
+        raise ConfigError("command line", "--tolerance", f"must be a number > 0, got {tolerance!r}")
+    sc = load_scenario(scenario).with_overrides(duration=duration)
+    dia = diagram(sc.diagram)
+    names = [b.name for b in dia.blocks]
+    if node not in names:
+        raise ConfigError("command line", "--node", f"no block {node!r} in diagram '{sc.diagram}' "
+                          f"(one of {', '.join(names)})")
+    if topic not in dia.block(node).reads:
+        raise ConfigError("command line", "--topic", f"{node} does not read {topic!r} (it reads "
+                          f"{', '.join(dia.block(node).reads)})")
+    root = Path(bags) / new_run_id(f"drill-loss-{sc.name}")
+    root.mkdir(parents=True, exist_ok=True)
+    src, dst = TOPICS[topic].name, f"/windftc_drill/lossy{TOPICS[topic].name}"
+    t0 = time.monotonic()
+    clean, clean_fail = _graph(sc, root / "clean", clock, timeout, plant_params=plant_params)
+    relay = _start_relay(src, dst, loss, seed, topic)
+    try:
+        lossy, lossy_fail = _graph(sc, root / "lossy", clock, timeout, plant_params=plant_params,
+                                   node_args={node: ["-r", f"{src}:={dst}"]})
+    finally:
+        dropped, seen = _stop_relay(relay)
+    wall = time.monotonic() - t0
+    print(f"drill loss on {sc.name} ({clock} clock, {duration:g} s): {src} -> {node} through a "
+          f"relay dropping {100 * loss:g} % (seed {seed}): {dropped} of {seen} dropped")
+    for name, fail in (("clean", clean_fail), ("lossy", lossy_fail)):
+        print(f"  {name} run: {fail or 'complete'}")
+    checks = {"runs complete": not clean_fail and not lossy_fail, "messages dropped": dropped > 0}
+    if checks["runs complete"]:
+        a, b = loss_figures(root / "clean"), loss_figures(root / "lossy")
+        print(f"  {'figure':<28} {'clean':>14} {'lossy':>14} {'apart':>9}")
+        for key, label in (("pg_err_l2", "||P_g - P_g,opt||_2 (W)"), ("mean_power_W", "mean power (W)"),
+                           ("omega_g_rms_err_all", "RMS omega_g error (rad/s)"),
+                           ("missed", "missed periods"), ("safe_after_arm_periods", "safe periods once armed")):
+            if key in a:
+                rel = abs(b[key] - a[key]) / abs(a[key]) if a[key] else abs(b[key] - a[key])
+                print(f"  {label:<28} {a[key]:>14.6g} {b[key]:>14.6g} "
+                      f"{(f'{100 * rel:.3f} %') if key in ('pg_err_l2', 'mean_power_W', 'omega_g_rms_err_all') else '':>9}")
+        if clock == "sim":
+            ra, rb = read_run(root / "clean"), read_run(root / "lossy")
+            same = all(np.array_equal(ra.signals[k].values, rb.signals[k].values)
+                       for k in ("truth", "cmd_pitch", "cmd_torque"))
+            checks["bit-identical to the clean run"] = same
+        else:
+            checks["never tripped once armed"] = b["safe_after_arm_periods"] == 0.0
+            for key in ("pg_err_l2", "mean_power_W", "omega_g_rms_err_all"):
+                checks[f"{key} within {100 * tolerance:g} %"] = \
+                    abs(b[key] - a[key]) <= tolerance * abs(a[key])
+    print(f"  bags: {root}/clean, {root}/lossy ({wall:.1f} s wall)")
+    return 0 if _verdict(checks) else 1
+
+
+# ------------------------------------------------------------------------- kill
+def _child_pid(module: str, marker: str) -> Optional[int]:
+    """The pid of this process's child running ``python -m module`` with ``marker`` in its argv."""
+    me = os.getpid()
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as fh:
+                ppid = int(fh.read().rsplit(")", 1)[1].split()[1])
+            if ppid != me:
+                continue
+            with open(f"/proc/{entry}/cmdline", "rb") as fh:
+                argv = fh.read().decode(errors="replace").split("\0")
+        except (OSError, ValueError, IndexError):
+            continue
+        if module in argv and any(marker in a for a in argv):
+            return int(entry)
+    return None
+
+
+class _Killer:
+    """A drill node in this process: watches ``/clock`` and SIGKILLs one graph process at ``at``."""
+
+    def __init__(self, at: float, module: str, marker: str):
+        import rclpy
+        from rosgraph_msgs.msg import Clock
+
+        from windftc_interfaces import cdr
+        from windftc_interfaces.contract import TOPICS
+        from windftc_interfaces.rosio import qos_profile
+
+        self.ctx = rclpy.Context()  # its own context: callable beside another rclpy user
+        rclpy.init(context=self.ctx)
+        self.node = rclpy.create_node("windftc_drill", context=self.ctx)
+        self.at_ns, self.module, self.marker = int(round(at * 1e9)), module, marker
+        self.killed_at: Optional[float] = None  # sample time of the kill (s)
+        self.killed_wall: Optional[float] = None  # time.monotonic() of the kill
+        self.pid: Optional[int] = None
+        self._time = lambda d: cdr.time_ns(*cdr._STAMP.unpack_from(d, 4))
+        self.node.create_subscription(Clock, TOPICS["clock"].name, self._on_clock,
+                                      qos_profile(TOPICS["clock"].qos), raw=True)
+        self._stop = threading.Event()
+        self.thread = threading.Thread(target=self._spin, daemon=True, name="drill")
+        self.thread.start()
+
+    def _on_clock(self, data: bytes) -> None:
+        if self.killed_at is not None or len(data) < 12 or self._time(data) < self.at_ns:
+            return
+        pid = _child_pid(self.module, self.marker)
+        if pid is None:
+            return  # not found (yet): try on the next sample
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            return
+        self.pid, self.killed_wall, self.killed_at = pid, time.monotonic(), self._time(data) * 1e-9
+
+    def _spin(self) -> None:
+        from rclpy.executors import SingleThreadedExecutor
+
+        ex = SingleThreadedExecutor(context=self.ctx)
+        ex.add_node(self.node)
+        while not self._stop.is_set():
+            ex.spin_once(timeout_sec=0.05)
+
+    def close(self) -> None:
+        import rclpy
+
+        self._stop.set()
+        self.thread.join(5.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.ctx)
+
+
+def _loop_nodes(dia) -> List[str]:
+    """Blocks the plant's commands depend on (their loss starves a command stream)."""
+    producers = {k: b.name for b in dia.blocks for k in b.outputs}
+    plant = next(b for b in dia.blocks if b.update_inputs)
+    need = [k for k in ("cmd_pitch", "cmd_torque") if k in plant.update_inputs]
+    out: List[str] = []
+    while need:
+        name = producers.get(need.pop())
+        if name is None or name == plant.name or name in out:
+            continue
+        out.append(name)
+        need.extend(dia.block(name).reads)
+    return out
+
+
+def run_kill(scenario: str, duration: float, at: float, node: str = "pitch_controller",
+             clock: str = "sim", bags: Path = Path("bags"), timeout: float = 900.0,
+             bound: float = 30.0, plant_params: Optional[dict] = None) -> int:
+    """The ``kill`` drill (see the module docstring); prints the verdict; 0 PASS, 1 FAIL."""
+    import numpy as np
+
+    from windftc_faults.scenario import load_scenario
+    from windftc_interfaces.diagram import diagram
+    from windftc_plant.supervisor import SCHEMA as SUP
+
+    from .bag import new_run_id, read_run
+    from .metrics import speed_metrics
+
+    _check_common("kill", duration, at)
+    if not (math.isfinite(bound) and bound > 0):
+        raise ConfigError("command line", "--bound", f"must be a number > 0, got {bound!r}")
+    sc = load_scenario(scenario).with_overrides(duration=duration)
+    dia = diagram(sc.diagram)
+    names = [b.name for b in dia.blocks] + ["recorder"]
+    if node not in names:
+        raise ConfigError("command line", "--node", f"no node {node!r} in diagram '{sc.diagram}' "
+                          f"(one of {', '.join(names)})")
+    bagdir = Path(bags) / new_run_id(f"drill-kill-{sc.name}")
+    module = "windftc.record" if node == "recorder" else dia.block(node).module
+    marker = str(bagdir) if node == "recorder" else str(bagdir / "ros_params.yaml")
+    killer = _Killer(at, module, marker)
+    t0 = time.monotonic()
+    try:
+        _run, failure = _graph(sc, bagdir, clock, timeout, plant_params=plant_params)
+    finally:
+        killer.close()
+    ended = time.monotonic()
+    took = ended - killer.killed_wall if killer.killed_wall is not None else math.nan
+    lines = failure.splitlines()
+    one_line = len(lines) == 1 and "SIGKILL" in lines[0] and (node in lines[0] or (
+        node == "plant" and "the plant" in lines[0]))
+    truth_end, gapless, err = math.nan, False, ""
+    try:
+        run = read_run(bagdir)
+        tr = run.signals["truth"]
+        truth_end = float(tr.t[-1])
+        gapless = len(tr) == int(round(truth_end / sc.dt)) + 1
+    except Exception as exc:  # a damaged bag is this drill's finding, not a crash of it
+        run, err = None, f"{type(exc).__name__}: {exc}"
+    kill_t = killer.killed_at if killer.killed_at is not None else math.nan
+    print(f"drill kill on {sc.name} ({clock} clock, {duration:g} s): SIGKILL to {node} (pid "
+          f"{killer.pid}) at t={kill_t:.2f} s")
+    print(f"  run: {failure or 'completed (the kill was not noticed)'}")
+    print(f"  ended {took:.2f} s after the kill ({ended - t0:.1f} s wall)")
+    print(f"  bag: {bagdir}: " + (err or f"truth 0.00-{truth_end:.2f} s, "
+                                   f"{'no gap' if gapless else 'GAPS'}"))
+    checks = {"killed": killer.killed_at is not None,
+              f"ended within {bound:g} s": took <= bound,
+              "one error line naming it": one_line,
+              "bag readable up to the kill": (not err and gapless and (
+                  node == "recorder" or truth_end >= kill_t - 0.5))}
+    if clock == "wall" and node in _loop_nodes(dia) and run is not None and "applied" in run.signals:
+        n_to = int((plant_params or {}).get("timeout_periods", SUP["timeout_periods"].default))
+        ap = run.signals["applied"]
+        t = np.asarray(ap.t)
+        safe, age = np.asarray(ap["safe"]), np.asarray(ap["cmd_age"])
+        after = np.flatnonzero((t >= kill_t - 2 * sc.dt) & (safe != 0.0))
+        w = np.asarray(tr["omega_g"])[np.asarray(tr.t) >= kill_t]
+        limit = float((plant_params or {}).get("overspeed_factor", SUP["overspeed_factor"].default)) \
+            * speed_metrics(run)["omega_nom"]
+        if after.size:
+            i = after[0]
+            cause = int(ap["cause"][i])
+            print(f"  safe state at t={t[i]:.2f} s ({int(age[i])} periods after the last command; "
+                  f"timeout {n_to}), cause {cause}; max omega_g after the kill {w.max():.2f} rad/s")
+            checks["safe state within the timeout"] = cause in (1, 2) and age[i] <= n_to
+        else:
+            print(f"  no safe state in the bag after the kill (bag ends at t={t[-1]:.2f} s)")
+            checks["safe state within the timeout"] = False
+        checks[f"omega_g below {limit:.1f} rad/s"] = bool(w.size) and float(w.max()) < limit
+    return 0 if _verdict(checks) else 1
+
+
 def main(args) -> int:
+    plant = _supervisor_params(args.timeout_periods, args.rearm_periods)
+    if args.drill == "loss":
+        _check_common("loss", args.duration, args.at)
+        return run_loss(args.scenario, args.duration, args.clock, args.loss, args.topic,
+                        args.node or "pitch_controller", args.seed, Path(args.bags), args.timeout,
+                        args.tolerance, plant)
+    if args.drill == "kill":
+        return run_kill(args.scenario, args.duration, args.at, args.node or "pitch_controller",
+                        args.clock, Path(args.bags), args.timeout, args.bound, plant)
     return run_drill(args.drill, args.scenario, args.duration, args.at, args.bit, args.clock,
                      Path(args.bags), args.seed, args.timeout)
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("drill", help="attack a live graph (stamp flip, zero-length, fuzz) and "
-                                     "print the verdict")
+    p = sub.add_parser("drill", help="attack a live graph (stamp flip, zero-length, fuzz, message "
+                                     "loss, a killed node) and print the verdict")
     p.add_argument("drill", choices=DRILLS)
     p.add_argument("scenario", help="shipped scenario name or a YAML path")
     p.add_argument("--duration", type=float, default=6.0, help="seconds of the scenario (default 6)")
     p.add_argument("--at", type=float, default=3.0, help="sample time of the injection (default 3 s)")
     p.add_argument("--bit", type=int, default=29, help="nanosec bit the stamp drill flips (default 29)")
     p.add_argument("--clock", choices=("sim", "wall"), default="sim")
-    p.add_argument("--seed", type=int, default=20, help="seed of the fuzz drill's random bytes")
+    p.add_argument("--seed", type=int, default=20,
+                   help="seed of the fuzz drill's random bytes and of the loss drill's relay")
+    p.add_argument("--loss", type=float, default=0.1, help="loss: fraction dropped (default 0.1)")
+    p.add_argument("--topic", default="estimates", help="loss: contract key of the lossy topic")
+    p.add_argument("--node", default=None, help="loss: the node reading the lossy topic; kill: the "
+                   "node killed (default pitch_controller; a diagram block or 'recorder')")
+    p.add_argument("--tolerance", type=float, default=0.05,
+                   help="loss, wall clock: relative difference allowed from the clean run (0.05)")
+    p.add_argument("--bound", type=float, default=30.0,
+                   help="kill: seconds the run may take to end after the kill (default 30)")
+    p.add_argument("--timeout-periods", type=int, default=None,
+                   help="the plant supervisor's timeout_periods for the drill's runs")
+    p.add_argument("--rearm-periods", type=int, default=None,
+                   help="the plant supervisor's rearm_periods for the drill's runs")
     p.add_argument("--bags", default="bags", help="folder for the drill's run directory")
     p.add_argument("--timeout", type=float, default=900.0, help="wall-clock limit of the run (s)")
     p.set_defaults(func=main)

@@ -81,6 +81,9 @@ def write_snapshots(bagdir: Path, sc: Scenario, params: dict, info: dict) -> Pat
 
 #: How often the launcher checks that every node is still alive (s).
 WATCH_PERIOD = 0.2
+#: Wall clock: how long the plant runs on after another node died, so that its
+#: supervisor's safe state (after ``timeout_periods``) is in the bag (s).
+WALL_LOSS_GRACE = 1.0
 #: After an interruption: the longest the launcher lets samples in flight (a lagging
 #: diagnoser's backlog, a first step still compiling) reach the bag once the plant has
 #: stopped (s).  A second Ctrl-C/SIGTERM skips the wait.
@@ -287,6 +290,8 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
                 if name != plant_name and p.poll() is not None:
                     failure = (f"node '{name}' exited with {_describe_exit(p.returncode)} at step "
                                f"{steps}; see {logs / (name + '.log')}")
+                    if wall and name != "recorder":  # the supervisor acts on the loss: record it
+                        time.sleep(WALL_LOSS_GRACE)
                     break
             if failure:
                 break
