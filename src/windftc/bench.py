@@ -29,6 +29,7 @@ import numpy as np
 from windftc_interfaces.scenario import load_scenario
 
 from .sim import build_components, sample_times, scenario_diagram, simulate
+from .jitter import LOOP_HOPS, SchedulingProbe
 
 TARGETS = {"pi": 10_000.0, "em_fopid": 3_000.0, "bag": 1_000.0, "graph": 20.0,
            "tune_min": 8.0, "report_s": 10.0, "bag_mb": 50.0}
@@ -177,14 +178,18 @@ def main(args) -> int:
     return 0
 
 
-def wallclock_latency_bench(sc_full, window: float, out: Path, python: str = sys.executable) -> dict:
+def wallclock_latency_bench(sc_full, window: float, out: Path, python: str = sys.executable,
+                            realtime_factor: float = 1.0) -> dict:
     """Issue 11 item 2: the graph in wall-clock mode for ``window`` s; latency and deadlines.
 
     Runs ``windftc run --clock wall`` on ``window`` seconds of the scenario and reads the
     plant's ``/windftc/plant/applied`` back from the bag: per period the wall time from
     publishing sample t_k to receiving the last of its commands, and the periods the
     plant stepped without a fresh command (held the last, counted as missed).
-    Targets at 100 Hz: p99 <= 2 ms, 0 missed periods.  Returns the numbers.
+    Targets at 100 Hz: p99 <= 2 ms, 0 missed periods.  Returns the numbers, with the
+    machine's scheduling floor measured beside the run (:mod:`windftc.jitter`: ``floor``,
+    and ``miss_fraction``, the fraction of periods scheduling alone would miss).
+    ``realtime_factor`` < 1 runs the plant slower than real time (period ``dt / factor``).
     """
     import numpy as np
 
@@ -197,8 +202,15 @@ def wallclock_latency_bench(sc_full, window: float, out: Path, python: str = sys
     sc = sc_full.with_overrides(duration=window)
     bagdir = out / "bench-wallclock"
     shutil.rmtree(bagdir, ignore_errors=True)
-    run = run_graph(sc, bagdir, _params(sc), clock="wall", python=python,
-                    timeout=window * 3 + 120)
+    period = sc.dt / realtime_factor
+    stepping = []  # time.monotonic() of the plant's progress lines (its first step, its last)
+    with SchedulingProbe(period) as probe:
+        run = run_graph(sc, bagdir, _params(sc), clock="wall", python=python,
+                        timeout=window * 3 / realtime_factor + 120,
+                        plant_params={"realtime_factor": realtime_factor},
+                        progress=lambda k, n: stepping.append(time.monotonic()))
+    # the floor while the plant stepped (not the start-up of the nodes, the heaviest part)
+    floor = probe.floor(*(stepping[0], stepping[-1]) if len(stepping) >= 2 else ())
     applied = read_run(bagdir).signals["applied"]
     lat = applied["latency"]
     lat = lat[lat >= 0] * 1e3
@@ -208,7 +220,14 @@ def wallclock_latency_bench(sc_full, window: float, out: Path, python: str = sys
            "p50_ms": float(np.percentile(lat, 50)) if lat.size else float("nan"),
            "p99_ms": float(np.percentile(lat, 99)) if lat.size else float("nan"),
            "max_ms": float(lat.max()) if lat.size else float("nan"),
-           "safe_periods": int(applied["safe"].sum()), "interrupted": run.interrupted}
+           "safe_periods": int(applied["safe"].sum()), "interrupted": run.interrupted,
+           "realtime_factor": realtime_factor, "floor": floor,
+           "miss_fraction": floor.miss_fraction()}
+    rf = f" at realtime_factor {realtime_factor:g}" if realtime_factor != 1.0 else ""
+    row(f"graph wall clock{rf}: this machine's scheduling floor",
+        f"p50 {floor.p50_ms:.2f} / p99 {floor.p99_ms:.2f} ms late, {100 * floor.late_fraction:.1f} % "
+        f"> {floor.budget * 1e3:g} ms", f"scheduling alone: {100 * res['miss_fraction']:.2f} % of "
+        f"the periods of a {LOOP_HOPS}-hop loop missed")
     row(f"graph wall clock, {window:g} s {sc.name}: sample -> command latency",
          f"p50 {res['p50_ms']:.2f} / p99 {res['p99_ms']:.2f} / max {res['max_ms']:.2f} ms",
          "p99 <= 2 ms", res["p99_ms"] <= 2.0)
