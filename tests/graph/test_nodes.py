@@ -217,7 +217,10 @@ def test_replay_republishes_bag(ros, tmp_path):
                              "--rate", "4", "--topics", TOPICS["sensors"].name],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
-        assert spin_until(ex, lambda: proc.poll() is not None and len(got) >= 201, timeout=60), len(got)
+        # events, not a time budget: the replay process ends (its start-up alone can take a
+        # minute on loaded shared cores), then every sample it sent reaches this reader
+        assert spin_until(ex, lambda: proc.poll() is not None, timeout=600), "replay still running"
+        assert spin_until(ex, lambda: len(got) >= 201, timeout=60), (len(got), proc.stdout.read())
         assert proc.returncode == 0
         stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in got]
         assert stamps == sorted(stamps) and stamps[-1] == pytest.approx(2.0)

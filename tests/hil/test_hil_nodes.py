@@ -246,7 +246,12 @@ def test_live_parameters_through_a_parameter_client(ros):
 def test_burst_of_estimates_integrates_by_stamp_time(ros):
     """A publisher sending as fast as it can (wall-clock stamps) must not integrate more error
     per second: the controller steps once per dt of stamp time (it drove the pitch to 90 deg
-    within 8 s before)."""
+    within 8 s before).
+
+    The reference is the same law stepped by the documented rule over the stamps this test
+    sent (once per period of stamp time; a gap of n periods n times, up to max_catch_up = 50;
+    a longer gap, a publisher starved by a loaded machine, re-anchors), so the assertion is on
+    stamp time only, however the machine schedules the burst."""
     from windftc_control.factory import pitch_component
     from windftc_interfaces.scenario import load_scenario
 
@@ -259,30 +264,54 @@ def test_burst_of_estimates_integrates_by_stamp_time(ros):
         vals = good("estimates")
         vals[layout("estimates").index("omega_g")] = 163.0
         names = layout("estimates")
+        sent_ns = []  # every stamp published, in order
+
+        def send():
+            m = joint_state(time.time(), vals, names)
+            sent_ns.append(m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec)
+            pub.publish(m)
         # the event: the node answers (discovery both ways complete) before the burst starts
-        assert spin_until(ex, lambda: (pub.publish(joint_state(time.time(), vals, names)), bool(got))[1],
-                          60)
-        t_first = stamp(got[0])  # the controller's first step (the reference starts there too)
+        assert spin_until(ex, lambda: (send(), bool(got))[1], 60)
+        first_ns = got[0].header.stamp.sec * 10 ** 9 + got[0].header.stamp.nanosec
         got.clear()
         t0 = time.time()
-        sent = 0
         while time.time() - t0 < 2.0:
-            pub.publish(joint_state(time.time(), vals, names))
-            sent += 1
+            send()
             ex.spin_once(timeout_sec=0)
-        last_sent = time.time() - 1e-6
-        pub.publish(joint_state(last_sent, vals, names))
-        assert spin_until(ex, lambda: got and stamp(got[-1]) >= t0 + 1.9, 30), \
-            (sent, len(got), got and stamp(got[-1]) - t0, got and stamp(got[0]) - t0)
-        elapsed = stamp(got[-1]) - t_first
-        beta = got[-1].position[0]
+        sent = len([n for n in sent_ns if n > first_ns])
+        last_ns, per, cap = sent_ns[-1], 10 ** 7, 50
+
+        def out_ns(m):
+            return m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec
+        # the node drains its queue: wait for its step on one of the last samples (the last due
+        # one is within a period of the last sent); a hang guard only
+        assert spin_until(ex, lambda: got and out_ns(got[-1]) >= last_ns - 2 * per, 600), \
+            (sent, len(got), got and stamp(got[-1]) - t0)
+        beta, upto = got[-1].position[0], out_ns(got[-1]) + 1000
         assert stamp(got[-1]) - stamp(got[0]) > 1.5, len(got)  # outputs over the whole burst
-        assert sent > 2 * len(got)  # it was a burst, far above 100 Hz
-        # in-process reference: the same law stepped once per 10 ms over the same span
+        assert sent > 2 * len(got)  # it was a burst: more samples than periods of stamp time
+        # the reference: the documented stepping rule over the stamps sent from the first step
+        anchor, times = first_ns, [first_ns]
+        for ns in (n for n in sent_ns if first_ns < n <= upto):
+            steps = (2 * (ns - anchor) + per) // (2 * per)
+            if steps < 1:
+                continue
+            if steps > cap:
+                anchor = ns
+                times.append(ns)
+            else:
+                times.extend(anchor + j * per for j in range(1, steps + 1))
+                anchor += steps * per
+        gaps = sum(1 for a_, b_ in zip(sent_ns, sent_ns[1:]) if b_ - a_ > cap * per)
         comp = pitch_component(load_scenario(GRAPH_60S))
         est = np.asarray(vals)
-        ref = [comp.step(0.01 * k, est)[0][0] for k in range(int(round(elapsed / 0.01)) + 1)]
-        assert beta == pytest.approx(ref[-1], abs=abs(ref[-1] - ref[-2]) * 3 + 1e-9)
+        ref = [comp.step(t * 1e-9, est)[0][0] for t in times]
+        print(f"burst: {sent} samples in 2 s of wall time, {len(got)} outputs, {len(times)} steps "
+              f"of stamp time ({gaps} publisher stalls > {cap} periods); pitch "
+              f"{(beta - ref[-1]) / (ref[-1] - ref[-2]):+.3f} steps from the reference")
+        # within one step: got[0] may be a later step than the node's first (an output sent
+        # before this reader matched), so the node's period grid may sit half a period off
+        assert abs(beta - ref[-1]) <= 1.01 * abs(ref[-1] - ref[-2]) + 1e-12, (beta, ref[-3:])
         assert beta < 60 * math.pi / 180
     finally:
         print(stop(proc))
