@@ -209,11 +209,18 @@ def _check_common(kind: str, duration: float, at: float) -> None:
         raise ConfigError("command line", "--at", f"must lie inside the run (0, {duration:g}) s, got {at!r}")
 
 
-def _supervisor_params(timeout_periods: Optional[int], rearm_periods: Optional[int]) -> dict:
-    """Plant parameters of the supervisor given on the command line, checked by its SCHEMA."""
+def _supervisor_params(timeout_periods: Optional[int], rearm_periods: Optional[int],
+                       realtime_factor: Optional[float] = None) -> dict:
+    """Plant parameters given on the command line: the supervisor's (checked by its SCHEMA)
+    and the wall-clock ``realtime_factor``."""
     from windftc_plant.supervisor import SCHEMA
 
-    out = {}
+    out: dict = {}
+    if realtime_factor is not None:
+        if not (math.isfinite(realtime_factor) and 0.05 <= realtime_factor <= 4.0):
+            raise ConfigError("command line", "--realtime-factor",
+                              f"must lie in [0.05, 4], got {realtime_factor!r}")
+        out["realtime_factor"] = float(realtime_factor)
     for key, value in (("timeout_periods", timeout_periods), ("rearm_periods", rearm_periods)):
         if value is None:
             continue
@@ -345,6 +352,12 @@ def run_loss(scenario: str, duration: float, clock: str = "sim", loss: float = 0
     root = Path(bags) / new_run_id(f"drill-loss-{sc.name}")
     root.mkdir(parents=True, exist_ok=True)
     src, dst = TOPICS[topic].name, f"/windftc_drill/lossy{TOPICS[topic].name}"
+    floor = None
+    if clock == "wall":
+        from .jitter import measure
+
+        rf = float((plant_params or {}).get("realtime_factor", 1.0))
+        floor = measure(2.0, sc.dt / rf)
     t0 = time.monotonic()
     clean, clean_fail = _graph(sc, root / "clean", clock, timeout, plant_params=plant_params)
     relay = _start_relay(src, dst, loss, seed, topic)
@@ -356,6 +369,9 @@ def run_loss(scenario: str, duration: float, clock: str = "sim", loss: float = 0
     wall = time.monotonic() - t0
     print(f"drill loss on {sc.name} ({clock} clock, {duration:g} s): {src} -> {node} through a "
           f"relay dropping {100 * loss:g} % (seed {seed}): {dropped} of {seen} dropped")
+    if floor is not None:
+        print(f"  this machine before the runs: {floor}; scheduling alone would miss "
+              f"{100 * floor.miss_fraction():.1f} % of the periods")
     for name, fail in (("clean", clean_fail), ("lossy", lossy_fail)):
         print(f"  {name} run: {fail or 'complete'}")
     checks = {"runs complete": not clean_fail and not lossy_fail, "messages dropped": dropped > 0}
@@ -552,7 +568,7 @@ def run_kill(scenario: str, duration: float, at: float, node: str = "pitch_contr
 
 
 def main(args) -> int:
-    plant = _supervisor_params(args.timeout_periods, args.rearm_periods)
+    plant = _supervisor_params(args.timeout_periods, args.rearm_periods, args.realtime_factor)
     if args.drill == "loss":
         _check_common("loss", args.duration, args.at)
         return run_loss(args.scenario, args.duration, args.clock, args.loss, args.topic,
@@ -588,6 +604,9 @@ def add_parser(sub) -> None:
                    help="the plant supervisor's timeout_periods for the drill's runs")
     p.add_argument("--rearm-periods", type=int, default=None,
                    help="the plant supervisor's rearm_periods for the drill's runs")
+    p.add_argument("--realtime-factor", type=float, default=None,
+                   help="wall clock: run the plant at this x real time (< 1: slower, for a "
+                        "machine that cannot keep the period)")
     p.add_argument("--bags", default="bags", help="folder for the drill's run directory")
     p.add_argument("--timeout", type=float, default=900.0, help="wall-clock limit of the run (s)")
     p.set_defaults(func=main)
