@@ -9,7 +9,9 @@ target) or are started by hand with ``ros2 run``.  In lockstep mode the plant
 waits for ``expect_subscribers`` subscribers of its sensor topic before step 0.
 With ``lockstep:=false`` it runs alone on its own timer: its supervisor holds
 the safe state (feather, torque ramped down) and logs what it waits for until
-commands arrive; ``reset`` on ``/windftc/supervisor/command`` re-arms it after a trip.
+commands arrive; after a command timeout it re-arms by itself once commands flow
+again (``rearm_periods``), after an overspeed or a ``trip`` on ``reset`` on
+``/windftc/supervisor/command``.
 """
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
