@@ -8,7 +8,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 @pytest.fixture(scope="module")
 def ros():
-    rclpy = pytest.importorskip("rclpy")
+    import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
     rclpy.init()

@@ -15,7 +15,7 @@ import pytest
 from rosprobe import GRAPH_60S, Diags, good, joint_state, spin_until, stamp, start, stop
 
 pytestmark = pytest.mark.ros
-rclpy = pytest.importorskip("rclpy")
+import rclpy  # noqa: E402,F401  (required: an import error fails, it does not skip)
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import String  # noqa: E402
 

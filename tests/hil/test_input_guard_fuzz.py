@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 pytestmark = pytest.mark.ros
-rclpy = pytest.importorskip("rclpy")
+import rclpy  # noqa: E402,F401  (required: an import error fails, it does not skip)
 
 from windftc_interfaces import cdr  # noqa: E402
 from windftc_interfaces.contract import TOPICS, check_vector, layout  # noqa: E402

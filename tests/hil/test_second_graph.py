@@ -11,7 +11,7 @@ import pytest
 from rosprobe import GRAPH_60S, spin_until, start, stop
 
 pytestmark = pytest.mark.ros
-rclpy = pytest.importorskip("rclpy")
+import rclpy  # noqa: E402,F401  (required: an import error fails, it does not skip)
 from rosgraph_msgs.msg import Clock  # noqa: E402
 
 from windftc_interfaces.contract import TOPICS  # noqa: E402
