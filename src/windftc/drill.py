@@ -308,7 +308,7 @@ def loss_figures(bag: Path) -> Dict[str, float]:
     import numpy as np
 
     from .bag import read_run
-    from .metrics import power_metrics, speed_metrics
+    from .studies.ch4.metrics import power_metrics, speed_metrics  # the truth-topic figures
 
     run = read_run(bag)
     pm, sm = power_metrics(run), speed_metrics(run)
@@ -500,7 +500,7 @@ def run_kill(scenario: str, duration: float, at: float, node: str = "pitch_contr
     from windftc_plant.supervisor import SCHEMA as SUP
 
     from .bag import new_run_id, read_run
-    from .metrics import speed_metrics
+    from .studies.ch4.metrics import speed_metrics
 
     _check_common("kill", duration, at)
     if not (math.isfinite(bound) and bound > 0):
