@@ -308,12 +308,11 @@ def loss_figures(bag: Path) -> Dict[str, float]:
     import numpy as np
 
     from .bag import read_run
-    from .studies.ch4.metrics import power_metrics, speed_metrics  # the truth-topic figures
+    from .study import study_of_run
 
     run = read_run(bag)
-    pm, sm = power_metrics(run), speed_metrics(run)
-    out = {"pg_err_l2": pm["pg_err_l2"], "mean_power_W": pm["mean_power_W"],
-           "omega_g_rms_err_all": sm["omega_g_rms_err_all"]}
+    m = study_of_run(run).metrics(run)  # the run's own study (chapter 4: the truth topic)
+    out = {k: m[k] for k in ("pg_err_l2", "mean_power_W", "omega_g_rms_err_all")}
     if "applied" in run.signals and len(run.signals["applied"]):
         ap = run.signals["applied"]
         safe = np.asarray(ap["safe"])
@@ -500,7 +499,7 @@ def run_kill(scenario: str, duration: float, at: float, node: str = "pitch_contr
     from windftc_plant.supervisor import SCHEMA as SUP
 
     from .bag import new_run_id, read_run
-    from .studies.ch4.metrics import speed_metrics
+    from .metrics import run_param
 
     _check_common("kill", duration, at)
     if not (math.isfinite(bound) and bound > 0):
@@ -553,7 +552,7 @@ def run_kill(scenario: str, duration: float, at: float, node: str = "pitch_contr
         after = np.flatnonzero((t >= kill_t - 2 * sc.dt) & (safe != 0.0))
         w = np.asarray(tr["omega_g"])[np.asarray(tr.t) >= kill_t]
         limit = float((plant_params or {}).get("overspeed_factor", SUP["overspeed_factor"].default)) \
-            * speed_metrics(run)["omega_nom"]
+            * run_param(run, "omega_nom")
         if after.size:
             i = after[0]
             cause = int(ap["cause"][i])
