@@ -495,12 +495,21 @@ def _hosted_class():
             out = []
             if not self._recorder_ready:
                 out.append(f"the recorder's 'ready' on {TOPICS['recorder_ready'].name}")
+            rec = int(self.wait_for_recorder)
             for n in c.nodes:
                 for k, o in n.outputs.items():
+                    # every outside reader and the recorder (on the frames of a framed port):
+                    # a reader matched late would miss the first samples, which nobody re-sends
                     need = len({r for r in c.plan.outside_readers[k]})
+                    framed = k in c.plan.framed
+                    if not framed:
+                        need += rec
                     have = o.pub.get_subscription_count()
                     if have < need:
                         out.append(f"{need} subscribers of {o.pub.topic_name} (have {have})")
+                    fp = getattr(n, "frames", {}).get(k) if framed else None
+                    if fp is not None and fp.get_subscription_count() < rec:
+                        out.append(f"the recorder on {fp.topic_name}")
             out += [f"a publisher on {vin.name}" for vin in c.inputs.values()
                     if vin.sub.get_publisher_count() == 0]
             return out
