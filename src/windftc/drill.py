@@ -86,7 +86,29 @@ def _payloads(kind: str, data: bytes, bit: int, rng: random.Random) -> List[byte
             codec.encode(t - 0.5, pos), codec.encode(t + 1e5, pos)]
 
 
-class _Injector:
+class _SpinningNode:
+    """A drill's own node spun on a thread (``node``, ``thread``, ``_stop``; ``ctx``: its context)."""
+
+    ctx = None  # None: the default rclpy context
+
+    def _spin(self) -> None:
+        from rclpy.executors import SingleThreadedExecutor
+
+        ex = SingleThreadedExecutor(context=self.ctx)
+        ex.add_node(self.node)
+        while not self._stop.is_set():
+            ex.spin_once(timeout_sec=0.05)
+
+    def close(self) -> None:
+        import rclpy
+
+        self._stop.set()
+        self.thread.join(5.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.ctx)
+
+
+class _Injector(_SpinningNode):
     """A drill node in this process: sends the drill's messages once at sample time ``at``."""
 
     def __init__(self, kind: str, at: float, bit: int, seed: int):
@@ -124,21 +146,6 @@ class _Injector:
             for m in self.sent:
                 self.pub.publish(m)
 
-    def _spin(self) -> None:
-        from rclpy.executors import SingleThreadedExecutor
-
-        ex = SingleThreadedExecutor()
-        ex.add_node(self.node)
-        while not self._stop.is_set():
-            ex.spin_once(timeout_sec=0.05)
-
-    def close(self) -> None:
-        import rclpy
-
-        self._stop.set()
-        self.thread.join(5.0)
-        self.node.destroy_node()
-        rclpy.try_shutdown()
 
 
 def _rejecting_nodes(logs: Path, topic: str) -> List[str]:
@@ -419,7 +426,7 @@ def _child_pid(module: str, marker: str) -> Optional[int]:
     return None
 
 
-class _Killer:
+class _Killer(_SpinningNode):
     """A drill node in this process: watches ``/clock`` and SIGKILLs one graph process at ``at``."""
 
     def __init__(self, at: float, module: str, marker: str):
@@ -456,21 +463,6 @@ class _Killer:
             return
         self.pid, self.killed_wall, self.killed_at = pid, time.monotonic(), self._time(data) * 1e-9
 
-    def _spin(self) -> None:
-        from rclpy.executors import SingleThreadedExecutor
-
-        ex = SingleThreadedExecutor(context=self.ctx)
-        ex.add_node(self.node)
-        while not self._stop.is_set():
-            ex.spin_once(timeout_sec=0.05)
-
-    def close(self) -> None:
-        import rclpy
-
-        self._stop.set()
-        self.thread.join(5.0)
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.ctx)
 
 
 def _loop_nodes(dia) -> List[str]:
