@@ -329,8 +329,10 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
                 raise KeyboardInterrupt
             if not started and startup_timeout is not None and time.monotonic() - t0 > startup_timeout:
                 waits = _last_log_line(logs / f"{plant_name}.log", "waiting for ")
+                rec = _last_log_line(logs / "recorder.log", "waiting for ")
                 failure = (f"the graph did not start within {startup_timeout:g} s"
                            + (f"; the plant is {waits}" if waits else "")
+                           + (f"; the recorder is {rec}" if rec else "")
                            + f"; see {logs}")
                 break
             # A node that exits before the plant is done stalls lockstep for ever: stop the run.

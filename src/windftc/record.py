@@ -212,6 +212,10 @@ class Recorder(Node):
                     self.ready_pub.publish(String(data="ready"))
             else:
                 self._matched_at = None
+                missing = [sub.topic_name for sub in self._wait_for
+                           if sub.get_publisher_count() == 0]
+                self.get_logger().info(f"waiting for a publisher of {', '.join(missing)}",
+                                       throttle_duration_sec=5.0)
         if self._progress_topics and all(n in self.last_ns for n in self._progress_topics):
             newest = max(self.last_ns[n] for n in self._progress_topics)
             oldest = min(self._covered(n, newest) for n in self._progress_topics)
