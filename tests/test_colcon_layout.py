@@ -30,7 +30,7 @@ PACKAGES = ("windftc_interfaces", "windftc_plant", "windftc_faults", "windftc_co
 
 #: Console scripts each package must install into lib/<pkg> (what ``ros2 run`` runs).
 EXECUTABLES: Dict[str, Dict[str, str]] = {
-    "windftc_interfaces": {},
+    "windftc_interfaces": {"container": "windftc_interfaces.container:main"},
     "windftc_plant": {"plant_node": "windftc_plant.plant_node:main"},
     "windftc_faults": {"fault_injector": "windftc_faults.injector_node:main"},
     "windftc_control": {
@@ -209,7 +209,9 @@ def _launch_files():
 EXPECTED_LAUNCH = {"windftc_plant/launch/demo.launch.py", "windftc_plant/launch/plant.launch.py",
                    "windftc_faults/launch/injector.launch.py",
                    "windftc_control/launch/control.launch.py",
-                   *(f"windftc_control/launch/{d}.launch.py" for d in ("ch4", "ch4_ftc", "ch5", "ch6"))}
+                   *(f"windftc_control/launch/{d}.launch.py" for d in ("ch4", "ch4_ftc", "ch5", "ch6")),
+                   "windftc_control/launch/ch4_plant_injector.launch.py",
+                   "windftc_control/launch/ch6_default.launch.py"}
 
 
 def test_expected_launch_files_exist():
@@ -258,7 +260,7 @@ def test_launch_file_names_our_console_scripts(path):
     tree, _ = _launch_calls(path, "Node")
     if "diagram_launch(" in path.read_text():
         # derived from a diagram: its nodes are checked against the diagram in test_launch_files.py
-        assert re.search(r"^generate_launch_description = diagram_launch\(\"\w+\"\)$",
+        assert re.search(r"^generate_launch_description = diagram_launch\(\"\w+\"(, \"\w+\")?\)$",
                          path.read_text(), re.M), _rel(path)
         return
     top = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
@@ -291,12 +293,15 @@ def test_demo_launch_starts_the_whole_graph():
     path = REPO / "windftc_plant/launch/demo.launch.py"
     text = path.read_text()
     assert "from windftc_interfaces.diagram import" in text and "DIAGRAM.start_order()" in text
-    # every console script is a block of some declared diagram; the demo launches CH4's
+    from windftc_interfaces.launching import CONTAINER
+
+    # every console script is a block of some declared diagram or the container; the demo
+    # launches CH4's
     declared = {(b.package, b.executable) for d in DIAGRAMS.values() for b in d.blocks}
     scripts = {(p, e) for p in PACKAGES for e in console_scripts(p)}
-    assert scripts == declared
-    assert {(p, e) for p in PACKAGES for e in EXECUTABLES[p]} <= {(b.package, b.executable)
-                                                                 for b in CH4.blocks}
+    assert scripts == declared | {CONTAINER}
+    assert {(p, e) for p in PACKAGES for e in EXECUTABLES[p]} - {CONTAINER} <= \
+        {(b.package, b.executable) for b in CH4.blocks}
     assert {"scenario", "pitch_algorithm"} <= set(_declared_arguments(path))
 
 

@@ -61,3 +61,33 @@ def test_launch_file_per_diagram_starts_every_block(fake_launch, name):
     from windftc_interfaces.scenario import load_scenario
 
     assert diagram(load_scenario(dia.default_scenario).diagram).names == dia.names
+
+
+PLACED = [(d, p) for d in sorted(diagrams()) for p in diagram(d).placements]
+
+
+@pytest.mark.parametrize("name,placement", PLACED, ids=[f"{d}-{p}" for d, p in PLACED])
+def test_launch_file_per_placement_starts_its_processes(fake_launch, name, placement):
+    """A declared placement has its launch file: one container process per group (no node
+    name: it would rename every hosted node), the other blocks their own nodes, in the
+    launcher's start order; the plant's process takes the run arguments."""
+    from windftc_interfaces.launching import CONTAINER, launch_file
+
+    desc = _load(REPO / "windftc_control" / "launch" / launch_file(name, placement))
+    (items,) = desc.args
+    nodes = [i for i in items if type(i).__name__ == "Node"]
+    dia = diagram(name)
+    procs = dia.processes(placement)
+    assert any(len(g) > 1 for g in procs)
+    assert len(nodes) == len(procs)
+    for node, group in zip(nodes, procs):
+        if len(group) == 1:
+            b = dia.block(group[0])
+            assert (node.kw["package"], node.kw["executable"], node.kw["name"]) == \
+                (b.package, b.executable, b.name)
+        else:
+            assert (node.kw["package"], node.kw["executable"]) == CONTAINER
+            assert "name" not in node.kw
+            assert node.kw["arguments"] == ["--blocks", *group]
+        has_plant = any(dia.block(b).update_inputs for b in group)
+        assert ("duration" in node.kw["parameters"][0]) == has_plant

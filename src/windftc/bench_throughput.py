@@ -4,7 +4,7 @@ Rows (measured on this machine; nothing is asserted):
 
 * in-process 4400 s ``thesis_ch4``, no bag, PI and EM-FOPID: the full
   diagram, and pruned to what a tuning objective or campaign metric reads
-  (``truth``, ``cmd_pitch``: :func:`windftc.fused.needed_blocks` drops the
+  (``truth``, ``cmd_pitch``: :func:`windftc_interfaces.fused.needed_blocks` drops the
   fault diagnoser of the passive loop);
 * the evaluation engines: the same full EM-FOPID evaluations serially, on 2
   threads and on 2 forked processes (:class:`windftc.campaign.Pool`);
@@ -213,7 +213,7 @@ _CHILD = """
 import json, sys, time
 t0 = time.perf_counter()
 from windftc.bench_throughput import _scenario
-from windftc.fused import FusedLoop
+from windftc_interfaces.fused import FusedLoop
 from windftc.sim import build_components, sample_times, scenario_diagram
 t1 = time.perf_counter()
 sc = _scenario(sys.argv[1], sys.argv[2] or None, 0.05)
@@ -288,7 +288,7 @@ def cold_rows(cases: Sequence = COLD) -> List[Row]:
 
 def warm(cases: Sequence = WARM) -> List[str]:
     """Compile every diagram's loop (ch4 also pruned) into this machine's cache; returns what was warmed."""
-    from .fused import FusedLoop
+    from windftc_interfaces.fused import FusedLoop
     from .sim import build_components, sample_times, scenario_diagram
 
     done = []

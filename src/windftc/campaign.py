@@ -2,7 +2,7 @@
 
 ``windftc tune`` and ``windftc campaign`` both need thousands of complete
 closed-loop runs.  A :class:`ClosedLoop` holds one scenario's components and
-runs the fused loop (:mod:`windftc.fused`) with some blocks rebuilt from
+runs the fused loop (:mod:`windftc_interfaces.fused`) with some blocks rebuilt from
 factory overrides (a new gain set, another pitch law).  :class:`Pool` runs
 the tasks on ``workers`` forked processes (default, :data:`DEFAULT_KIND`) or
 threads (the fused loop is compiled with ``nogil=True``, but building a run's
@@ -45,7 +45,7 @@ import numpy as np
 from windftc_interfaces.scenario import Scenario
 
 from .bag import Run, Signal
-from .fused import FusedLoop
+from windftc_interfaces.fused import FusedLoop
 from .sim import build_components, sample_times, scenario_diagram
 
 

@@ -72,7 +72,7 @@ def _diagram_and_parameters() -> list:
     from windftc_interfaces.contract import FRAME_ABOVE_HZ, FRAME_MSG
 
     out += ["", "## Frames", "",
-            "A composed container (`windftc run --placement default`, `windftc.container`) hosts"
+            "A composed container (`windftc run --placement default`, `windftc_interfaces.container`) hosts"
             " several blocks in one process; each stays a node with its own name, parameters,"
             " `/diagnostics` and topics. Its ports faster than"
             f" {FRAME_ABOVE_HZ:g} Hz are published as *frames* on `<topic>/frames`"

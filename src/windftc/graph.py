@@ -195,7 +195,7 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
         what the plant still waits for (e.g. the recorder's 'ready').  None: no limit.
     placement : ``separate`` (every block its own process), ``default`` (the diagram's
         default placement) or another placement the diagram declares: the blocks of a
-        container share one process (:mod:`windftc.container`), their fast ports
+        container share one process (:mod:`windftc_interfaces.container`), their fast ports
         published as frames that the recorder expands into per-sample messages.
     """
     if clock not in ("sim", "wall"):
@@ -217,7 +217,7 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
     if wall and any(len(g) > 1 for g in procs_of):
         raise ConfigError("--placement", placement, "a container runs lockstep only (--clock sim); "
                           "use --placement separate with --clock wall")
-    from .container import Plan
+    from windftc_interfaces.container import Plan
 
     plans = {g: Plan(dia, sched, g) for g in procs_of if len(g) > 1}
     framed = tuple(k for p in plans.values() for k in p.framed)
@@ -232,7 +232,7 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
             nodes.append((g[0], ["-m", dia.block(g[0]).module]))
         else:
             name = plant_name if plant_name in g else "container_" + g[0]
-            nodes.append((name, ["-m", "windftc.container", "--blocks", *g]))
+            nodes.append((name, ["-m", "windftc_interfaces.container", "--blocks", *g]))
     hosted_args: Dict[str, dict] = {}
     for g in procs_of:
         if len(g) > 1:
@@ -298,7 +298,7 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
             spawn("foxglove", [python, "-m", "windftc.foxglove_bridge", "--scenario", str(scen),
                                "--host", foxglove[0], "--port", str(foxglove[1])])
         for name, how in nodes:
-            own = [] if "windftc.container" in how else (node_args or {}).get(name, [])
+            own = [] if "windftc_interfaces.container" in how else (node_args or {}).get(name, [])
             argv = [python, *how, "--ros-args", "--params-file", str(ros_params), *own]
             spawn(name, argv, stdout=subprocess.PIPE if name == plant_name else None)
         plant = procs[plant_name]

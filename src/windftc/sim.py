@@ -11,7 +11,7 @@ lockstep graph does with messages::
     torque      (estimates_k)         -> cmd_torque_k
     plant.update(cmd_pitch_k, cmd_torque_k, plant_params_k)
 
-inside :class:`windftc.fused.FusedLoop` (one numba function per wiring), in
+inside :class:`windftc_interfaces.fused.FusedLoop` (one numba function per wiring), in
 chunks so that a bag can be written and Ctrl-C honoured between them.  Both
 runs give the same trajectories bit for bit: the graph carries float64
 values and nanosecond stamps, and the times handed to the kernels here are
@@ -26,14 +26,14 @@ from typing import Callable, Dict, Mapping, Optional, Sequence
 
 import numpy as np
 
-from windftc_interfaces.scenario import Scenario
+from windftc_interfaces.scenario import Scenario, sample_times  # noqa: F401  (re-exported)
 from windftc_interfaces import cdr
 from windftc_interfaces.component import Component
 from windftc_interfaces.contract import TOPICS
 from windftc_interfaces.diagram import CH4, Diagram, build_component
 
 from .bag import BagWriter, Signal
-from .fused import FusedLoop
+from windftc_interfaces.fused import FusedLoop
 
 #: Vector topics produced each step, in the order the loop produces them.
 STEP_TOPICS = CH4.vector_topics
@@ -44,13 +44,6 @@ CHUNK = 10_000
 def stamp(t: float) -> float:
     """Time as it survives a ``builtin_interfaces/Time`` stamp (ns resolution)."""
     return cdr.time_ns(*cdr.split_time(t)) * 1e-9
-
-
-def sample_times(sc: Scenario, t0: float = 0.0) -> np.ndarray:
-    """``stamp(t0 + k dt)`` for k = 0..n, vectorised (same rounding as :func:`stamp`)."""
-    k = np.arange(sc.n_steps + 1, dtype=np.float64)
-    ns = np.rint((t0 + k * sc.dt) * 1e9).astype(np.int64)
-    return ns.astype(np.float64) * 1e-9
 
 
 def scenario_diagram(sc: Scenario) -> Diagram:
@@ -137,7 +130,7 @@ def simulate(sc: Scenario, *, writer: Optional[BagWriter] = None, keep: Sequence
     overrides : factory keyword arguments per block (see :func:`build_components`).
     chunk : samples per compiled call.
     prune : evaluate only the blocks on a path to what is recorded (``keep``, or
-        every topic with a writer); see :func:`windftc.fused.needed_blocks`.
+        every topic with a writer); see :func:`windftc_interfaces.fused.needed_blocks`.
     """
     dia = scenario_diagram(sc)
     comps = dict(components) if components is not None else build_components(sc, overrides, dia)

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from windftc.bag import Run
-from windftc.fused import FusedLoop, step_by_step
+from windftc_interfaces.fused import FusedLoop, step_by_step
 from windftc.studies.ch5.metrics import compute_metrics_ch5, params_snapshot
 from windftc.sim import build_components, sample_times, simulate
 from windftc_interfaces.scenario import load_scenario, parse_scenario

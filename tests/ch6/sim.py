@@ -3,7 +3,7 @@
 plant (DFIG) -> dfig_aero (MPPT reference of the scenario's wind file) -> F3
 injector -> observer (ASE or SMO) -> speed loop (100 Hz, held) -> FTSMC/FSMC
 current loop (5 kHz) -> plant: :data:`windftc_interfaces.diagram.CH6` in the
-fused loop (:class:`windftc.fused.FusedLoop`), the components built from a
+fused loop (:class:`windftc_interfaces.fused.FusedLoop`), the components built from a
 shipped scenario (``thesis_ch6_ase`` for sec. 6.4, ``thesis_ch6_smo`` for
 sec. 6.5) with overrides.  Ports are read by contract channel name:
 ``run["dfig_current_est.fault_dr"]``.
@@ -19,7 +19,7 @@ from typing import Dict, Optional, Sequence
 
 import numpy as np
 
-from windftc.fused import FusedLoop
+from windftc_interfaces.fused import FusedLoop
 from windftc.sim import CHUNK, build_components, sample_times
 from windftc_interfaces.scenario import Scenario, apply_text_overrides, load_scenario, parse_scenario
 from windftc_interfaces.contract import TOPICS

@@ -59,7 +59,7 @@ def test_container_nodes_take_live_parameters_and_publish_frames():
     sc = load_scenario(SCEN)
     ref = simulate(sc.with_overrides(duration=0.002), keep=("dfig_current_ref", "dfig_load"))
     cref, load = ref.signals["dfig_current_ref"].values[0], ref.signals["dfig_load"].values[0]
-    proc = subprocess.Popen([sys.executable, "-m", "windftc.container", "--blocks", *GROUP,
+    proc = subprocess.Popen([sys.executable, "-m", "windftc_interfaces.container", "--blocks", *GROUP,
                              "--ros-args", "-p", f"scenario:={SCEN}", "-p", "frame_rows:=50"],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     rclpy.init()

@@ -7,7 +7,7 @@ The speed controller and the aero block step at 100 Hz (the diagram's
 schedule): their topics carry 101 messages, at the samples ``k % 50 == 0``, and
 held onto the 5 kHz stamps they are the in-process ports at every sample.
 Both placements: ``default`` (DFIG + F3 injector + observer + current controller
-in one container process, :mod:`windftc.container`, the 5 kHz ports as frames
+in one container process, :mod:`windftc_interfaces.container`, the 5 kHz ports as frames
 expanded by the recorder) and ``separate`` (one process per block); their bags,
 decoded by an independent reader (rosbags), hold the same samples.
 """

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from windftc.fused import FusedLoop, generate_source, step_by_step
+from windftc_interfaces.fused import FusedLoop, generate_source, step_by_step
 from windftc.sim import build_components, sample_times, simulate
 from windftc_interfaces.scenario import load_scenario
 from windftc_interfaces.diagram import CH4

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from windftc.fused import FusedLoop, needed_blocks
+from windftc_interfaces.fused import FusedLoop, needed_blocks
 from windftc.sim import build_components, sample_times
 from windftc_faults.scenario import load_scenario
 from windftc_interfaces.diagram import CH4, diagram
@@ -57,7 +57,7 @@ def test_pruned_equals_full(algo):
 _CHILD = """
 import json, sys
 import numpy as np
-from windftc.fused import FusedLoop
+from windftc_interfaces.fused import FusedLoop
 from windftc.sim import build_components, sample_times
 from windftc_faults.scenario import load_scenario
 from windftc_interfaces.diagram import CH4

@@ -3,21 +3,22 @@ from windftc_interfaces import jit
 
 
 def _tree(tmp_path):
-    for rel, text in (("windftc_plant/aero.py", "C1 = 0.5\n"), ("windftc/fused.py", "# gen\n"),
-                      ("windftc/cli.py", "# cli\n")):
+    for rel, text in (("windftc_plant/aero.py", "C1 = 0.5\n"),
+                      ("windftc_interfaces/fused.py", "# gen\n")):
         f = tmp_path / rel
         f.parent.mkdir(parents=True, exist_ok=True)
         f.write_text(text)
-    return [("windftc_plant", tmp_path / "windftc_plant"), ("windftc", tmp_path / "windftc")]
+    return [("windftc_plant", tmp_path / "windftc_plant"),
+            ("windftc_interfaces", tmp_path / "windftc_interfaces")]
 
 
 def test_digest_follows_kernels_and_generator_not_the_command_layer(tmp_path, monkeypatch):
+    # the command layer (cli, reports, bench) is not hashed: editing it keeps the cache
+    assert {name for name, _ in jit._package_dirs()} == set(jit.KERNEL_PACKAGES)
     dirs = _tree(tmp_path)
     monkeypatch.setattr(jit, "_package_dirs", lambda: iter(dirs))
     d0 = jit.source_digest()
-    (tmp_path / "windftc/cli.py").write_text("# cli edited\n")
-    assert jit.source_digest() == d0  # command layer: cache kept
-    (tmp_path / "windftc/fused.py").write_text("# generator edited\n")
+    (tmp_path / "windftc_interfaces/fused.py").write_text("# generator edited\n")
     d1 = jit.source_digest()
     assert d1 != d0
     (tmp_path / "windftc_plant/aero.py").write_text("C1 = 0.6\n")

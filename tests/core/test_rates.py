@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from windftc.bag import BagWriter, Signal, read_run
-from windftc.fused import FusedLoop, step_by_step
+from windftc_interfaces.fused import FusedLoop, step_by_step
 from windftc.sim import build_components, sample_times, simulate
 from windftc_interfaces.contract import TOPICS
 from windftc_interfaces.diagram import CH4, CH6, Block, Diagram
@@ -133,7 +133,7 @@ def test_input_sets_wait_for_a_slow_input_on_its_samples_only():
 def test_container_engine_equals_the_fused_loop():
     """The container's compiled loop (its blocks in fused order, phase A / wait / phase B at the
     samples an outside input is due) gives the fused loop's ports, fed the outside 100 Hz inputs."""
-    from windftc.container import Engine, Plan
+    from windftc_interfaces.container import Engine, Plan
 
     sc = _ch6(0.05)
     times = sample_times(sc)

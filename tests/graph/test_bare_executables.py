@@ -18,14 +18,22 @@ import rclpy  # noqa: E402
 from rcl_interfaces.srv import GetParameters  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
+from windftc_interfaces.container import DEFAULT_SCENARIO  # noqa: E402
 from windftc_interfaces.diagram import DIAGRAMS  # noqa: E402
+from windftc_interfaces.launching import CONTAINER  # noqa: E402
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
 from test_colcon_layout import PACKAGES, console_scripts  # noqa: E402
 
 
 def _home(pkg, exe):
-    """(node name, default scenario) of an executable: the first diagram declaring it."""
+    """(node name, default scenario) of an executable: the first diagram declaring it; for the
+    container, its plant node in the default placement of its default scenario."""
+    if (pkg, exe) == CONTAINER:
+        from windftc_interfaces.scenario import load_scenario
+
+        d = DIAGRAMS[load_scenario(DEFAULT_SCENARIO).diagram]
+        return next(b.name for b in d.blocks if b.update_inputs), DEFAULT_SCENARIO
     for d in DIAGRAMS.values():
         for b in d.blocks:
             if (b.package, b.executable) == (pkg, exe):

@@ -23,7 +23,7 @@ observers, controllers) is a :class:`Component`:
   is what lets the diagram close the loop.
 
 The same kernels run unchanged under a ROS node (one call per message) and
-inside the fused in-process loop (:mod:`windftc.fused`); since they are
+inside the fused in-process loop (:mod:`windftc_interfaces.fused`); since they are
 compiled without ``fastmath`` both compute bit-identical numbers.
 
 This module imports NumPy only; kernels live in the packages that own the

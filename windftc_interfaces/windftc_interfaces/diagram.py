@@ -6,7 +6,7 @@ one node: its ports are contract topic keys, and a connection is a topic
 that one block writes and others read.  Derived from it, never written
 again elsewhere:
 
-* the evaluation order of the fused in-process loop (:func:`windftc.fused`),
+* the evaluation order of the fused in-process loop (:func:`windftc_interfaces.fused`),
 * the launcher's start order and each publisher's expected reader count
   (:mod:`windftc.graph`), the recorder's topic list,
 * the node list of ``launch/demo.launch.py``,

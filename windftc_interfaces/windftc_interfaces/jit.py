@@ -5,9 +5,9 @@ defines a function, not of the files whose kernels it calls: after an edit to
 ``aero.py`` the cached ``plant_output`` of ``kernel.py`` (and the fused loop
 that inlines it) would still run the old equation.  windftc therefore puts
 numba's cache in a folder named after a hash of every kernel package's
-source and of the loop generator (``windftc/fused.py``), so any edit that can
-change machine code gets fresh machine code, and an unchanged tree (or an
-edit of the command layer only: cli, reports, bench) reuses it.
+source (the loop generator ``windftc_interfaces/fused.py`` among them), so any
+edit that can change machine code gets fresh machine code, and an unchanged
+tree (or an edit of the command layer only: cli, reports, bench) reuses it.
 
 Imported by each kernel package's ``__init__`` before numba compiles
 anything; ``NUMBA_CACHE_DIR`` set by the user wins.
@@ -20,32 +20,22 @@ from pathlib import Path
 
 #: Packages whose modules define kernels or constants compiled into them: every file counts.
 KERNEL_PACKAGES = ("windftc_interfaces", "windftc_plant", "windftc_faults", "windftc_control")
-#: Files of the command layer that shape compiled code: only the loop generator (its
-#: generated loops are named by their own source hash).  Edits to the rest of
-#: ``windftc`` (cli, reports, bench, tune) keep this machine's compiled cache.
-COMMAND_SOURCES = ("windftc", ("fused.py",))
 
 
 def _package_dirs():
     import importlib.util
 
-    for name in (*KERNEL_PACKAGES, COMMAND_SOURCES[0]):
+    for name in KERNEL_PACKAGES:
         spec = importlib.util.find_spec(name)
         if spec is not None and spec.submodule_search_locations:
             yield from ((name, Path(p)) for p in spec.submodule_search_locations)
-
-
-def _sources(name: str, d: Path):
-    if name == COMMAND_SOURCES[0]:
-        return sorted(d / f for f in COMMAND_SOURCES[1])
-    return sorted(d.rglob("*.py"))
 
 
 def source_digest() -> str:
     """Hash of the Python sources that compiled code depends on (16 hex digits)."""
     h = hashlib.sha1()
     for name, d in sorted(set(_package_dirs())):
-        for f in _sources(name, d):
+        for f in sorted(d.rglob("*.py")):
             try:
                 h.update(str(f.relative_to(d)).encode())
                 h.update(f.read_bytes())

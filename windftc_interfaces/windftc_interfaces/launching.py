@@ -11,6 +11,12 @@ The plant takes ``lockstep``, ``duration``, ``wait_for_recorder`` and
 by itself (``exit_on_done``), so the launch ends.  Ctrl-C stops every node
 cleanly (each installs its own SIGINT/SIGTERM handling).
 
+A placement other than ``separate`` (:meth:`.diagram.Diagram.processes`) has its
+own file, ``launch/<diagram>_<placement>.launch.py`` = ``diagram_launch("<diagram>",
+"<placement>")``: each of its containers is one ``windftc_interfaces container
+--blocks ...`` process (:mod:`.container`; no ``name``, which would rename every
+hosted node), the other blocks their own nodes as above.
+
 ``launch`` and ``launch_ros`` come with a stock ROS 2 install (not from PyPI);
 they are imported when a description is generated, never by the nodes.
 """
@@ -33,8 +39,17 @@ ARGUMENTS = {
 _TYPES = {"lockstep": bool, "wait_for_recorder": bool, "expect_subscribers": int, "duration": float}
 
 
-def diagram_launch(name: str) -> Callable[[], object]:
-    """A ``generate_launch_description`` function for diagram ``name``."""
+#: The package and executable of a composed container (every hosted block stays a node).
+CONTAINER = ("windftc_interfaces", "container")
+
+
+def launch_file(name: str, placement: str = "separate") -> str:
+    """The launch file name of diagram ``name`` in ``placement`` (in ``windftc_control/launch``)."""
+    return f"{name}.launch.py" if placement == "separate" else f"{name}_{placement}.launch.py"
+
+
+def diagram_launch(name: str, placement: str = "separate") -> Callable[[], object]:
+    """A ``generate_launch_description`` function for diagram ``name`` in ``placement``."""
 
     def generate_launch_description():
         from launch import LaunchDescription
@@ -53,13 +68,24 @@ def diagram_launch(name: str) -> Callable[[], object]:
                                                   "scenario YAML path")]
         args += [DeclareLaunchArgument(k, default_value=d, description=doc)
                  for k, (d, doc) in ARGUMENTS.items()]
-        nodes = [Node(package=b.package, executable=b.executable, name=b.name, output="screen",
-                      parameters=[plant if b.update_inputs else {"scenario": scenario}])
-                 for b in dia.start_order()]
+        nodes = []
+        for group in dia.processes(placement):
+            blocks = [dia.block(b) for b in group]
+            params = [plant if any(b.update_inputs for b in blocks) else {"scenario": scenario}]
+            if len(blocks) == 1:
+                b = blocks[0]
+                nodes.append(Node(package=b.package, executable=b.executable, name=b.name,
+                                  output="screen", parameters=params))
+            else:
+                nodes.append(Node(package=CONTAINER[0], executable=CONTAINER[1], output="screen",
+                                  arguments=["--blocks", *group], parameters=params))
         return LaunchDescription([*args, *nodes])
 
-    generate_launch_description.__doc__ = f"The {name} graph: one node per block of the diagram."
+    generate_launch_description.__doc__ = (
+        f"The {name} graph: one node per block of the diagram"
+        + ("." if placement == "separate" else f", placed as {placement!r} (containers).")
+    )
     return generate_launch_description
 
 
-__all__ = ["diagram_launch", "ARGUMENTS"]
+__all__ = ["diagram_launch", "launch_file", "ARGUMENTS", "CONTAINER"]

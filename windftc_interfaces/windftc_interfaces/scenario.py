@@ -45,6 +45,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
+import numpy as np
 import yaml
 
 from .config import ConfigError, Field, load_yaml, validate
@@ -595,3 +596,10 @@ def _block_names(scenario: Scenario) -> Tuple[str, ...]:
         return diagram(scenario.diagram).names
     except KeyError:
         return ()
+
+
+def sample_times(sc: Scenario, t0: float = 0.0) -> np.ndarray:
+    """``t0 + k dt`` for k = 0..n, rounded to whole nanoseconds as every message stamp is."""
+    k = np.arange(sc.n_steps + 1, dtype=np.float64)
+    ns = np.rint((t0 + k * sc.dt) * 1e9).astype(np.int64)
+    return ns.astype(np.float64) * 1e-9

@@ -75,7 +75,7 @@ def run_mode(sc: Scenario, mode: str = "none", record: Sequence[str] = RECORD,
     from windftc_control.ftc import CH4_FTC
     from windftc_interfaces.diagram import CH4, build_component
 
-    from windftc.fused import FusedLoop
+    from windftc_interfaces.fused import FusedLoop
     from windftc.sim import sample_times
 
     dia = CH4_FTC if MODES[mode][1] == "ch4_ftc" else CH4
