@@ -31,7 +31,7 @@ from windftc_interfaces.scenario import load_scenario
 from .sim import build_components, sample_times, scenario_diagram, simulate
 from .jitter import LOOP_HOPS, SchedulingProbe
 
-TARGETS = {"pi": 10_000.0, "em_fopid": 3_000.0, "bag": 1_000.0, "graph": 20.0,
+TARGETS = {"pi": 10_000.0, "em_fopid": 4_000.0, "bag": 1_000.0, "graph": 20.0,
            "tune_min": 8.0, "report_s": 10.0, "bag_mb": 50.0}
 
 
@@ -161,6 +161,7 @@ def main(args) -> int:
 
     if args.graph_duration > 0:
         step_us = _graph_bench(sc_full, args.graph_duration, out)
+        _placement_rows(sc_full, args.graph_duration, out)
         from .bench_floor import floor_rows  # the per-hop limit of this machine (issue 17)
 
         floor_rows(row, {sc_full.diagram: step_us})
@@ -251,7 +252,9 @@ def _graph_bench(sc_full, duration: float, out: Path) -> float:
     stepping = stepping_time(plant_log)
     msgs = meta["message_count"]
     rtf = g_sc.duration / stepping
-    row("graph lockstep, 6 processes, recorded", f"{rtf:7.1f}x real time while stepping "
+    n_proc = len(scenario_diagram(g_sc).processes("default"))
+    row(f"graph lockstep, default placement, {n_proc} processes, recorded",
+        f"{rtf:7.1f}x real time while stepping "
          f"({stepping:.1f} s for {g_sc.duration:g} s)", f">= {TARGETS['graph']:.0f}x", rtf >= TARGETS["graph"])
     row("graph wall incl. start-up / complete", f"{run.wall_time:7.1f} s / {not run.incomplete}")
     row("recorder", f"{msgs:,d} messages, {msgs / stepping:,.0f} msg/s")
@@ -265,6 +268,24 @@ def _graph_bench(sc_full, duration: float, out: Path) -> float:
     row(f"projected `make demo` ({sc_full.duration:g} s)",
          f"{sc_full.duration / rtf / 60:.1f} min stepping", "<= 4 min", sc_full.duration / rtf <= 240)
     return stepping / g_sc.n_steps * 1e6
+
+
+def _placement_rows(sc_full, duration: float, out: Path) -> None:
+    """The scenario's diagram in each declared placement (the default one is `_graph_bench`)."""
+    from .study import params_snapshot as _params
+    from .graph import run_graph
+
+    g_sc = sc_full.with_overrides(duration=duration)
+    dia = scenario_diagram(g_sc)
+    for placement in dia.placements:
+        gdir = out / f"bench-graph-{placement}"
+        shutil.rmtree(gdir, ignore_errors=True)
+        run = run_graph(g_sc, gdir, _params(g_sc), placement=placement)
+        stepping = stepping_time((gdir / "logs" / "plant.log").read_text().splitlines())
+        rtf = g_sc.duration / stepping
+        row(f"graph lockstep, placement {placement}, {len(dia.processes(placement))} processes",
+            f"{rtf:7.1f}x real time while stepping ({stepping:.1f} s; complete "
+            f"{not run.incomplete})", f">= {TARGETS['graph']:.0f}x", rtf >= TARGETS["graph"])
 
 
 def hop_timing(bagdir: Path) -> dict:

@@ -53,4 +53,9 @@ def ch6_bench(out: Path, graph: bool = True, graph_seconds: float = 1.0) -> dict
             timing = [ln.split("per sync interval ", 1)[1] for ln in log if "per sync interval " in ln]
             if timing:  # the container's split of one 10 ms interval
                 row("  container, per 100 Hz interval", timing[-1].strip())
+    if graph_seconds > 0:
+        # issue 17's wall-clock row, measured when the container paces to the wall clock
+        row("thesis_ch6_ase: graph --clock wall, 60 s at 5 kHz",
+            "not run: the container steps in lockstep only, and separate processes "
+            "cannot hold a 200 us period", "0 missed 100 Hz frames", False)
     return res
