@@ -193,7 +193,7 @@ def cmd_run(args) -> int:
     if fox:
         print(f"foxglove: ws://{fox[0]}:{fox[1]} (layout docs/foxglove/windftc.json)", file=sys.stderr)
     prog = Progress("graph", sc.dt)
-    placement = args.placement or ("separate" if args.clock == "wall" else "default")
+    placement = args.placement
     run = run_graph(sc, bagdir, params_snapshot(sc, node_params), progress=prog, foxglove=fox,
                     node_args=node_args, timeout=args.timeout, clock=args.clock,
                     placement=placement)
@@ -310,10 +310,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--clock", choices=("sim", "wall"), default="sim",
                    help="sim: lockstep sim-time (default, deterministic); wall: the plant on its own "
                         "timer in real time with the supervisor on (hardware-in-the-loop style)")
-    p.add_argument("--placement", default=None,
+    p.add_argument("--placement", default="default",
                    help="which blocks share a process: 'separate' (every block its own process), "
                         "'default' (the diagram's default placement, e.g. the chapter-6 current loop "
-                        "in one container; separate with --clock wall) or another declared one")
+                        "in one container) or another declared one")
     p.add_argument("--foxglove", action="store_true",
                    help="serve the topics live over the Foxglove WebSocket protocol")
     p.add_argument("--foxglove-host", default="127.0.0.1",

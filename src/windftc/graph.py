@@ -214,9 +214,6 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
         procs_of = dia.processes(placement)
     except KeyError as exc:
         raise ConfigError("--placement", placement, str(exc.args[0])) from None
-    if wall and any(len(g) > 1 for g in procs_of):
-        raise ConfigError("--placement", placement, "a container runs lockstep only (--clock sim); "
-                          "use --placement separate with --clock wall")
     from windftc_interfaces.container import Plan
 
     plans = {g: Plan(dia, sched, g) for g in procs_of if len(g) > 1}
@@ -242,6 +239,10 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
                     if flag == "-p" and ":=" in item:
                         k, _, v = item.partition(":=")
                         hosted_args.setdefault(name, {})[k] = yaml.safe_load(v)
+    # the plant node's wall-clock outputs (what it applied, the supervisor's commands); a
+    # container's wall-clock numbers are in its log and /diagnostics
+    wall_topics = (("applied", "supervisor_command")
+                   if wall and (plant_name,) in procs_of else ())
     info = run_info(sc, "graph-wallclock" if wall else "graph-lockstep",
                     {"placement": placement, "processes": [list(g) for g in procs_of]})
     scen = write_snapshots(bagdir, sc, params, info)
@@ -288,12 +289,11 @@ def run_graph(sc: Scenario, bagdir: Path, params: dict, *,
     try:
         recorder = spawn("recorder", [python, "-m", "windftc.record", str(bagdir),
                                       "--wait-for", "clock", *dia.vector_topics,
-                                      "--dt", repr(sc.dt), "--topics", *dia.recorded_topics(),
+                                      "--dt", repr(sc.dt), "--topics", *dia.recorded_topics(), *wall_topics,
                                       *(a for k in sched.held_topics()
                                         for a in ("--period", f"{k}={sched.topic_ratio(k) * sc.dt!r}")),
                                       *(("--framed", *framed) if framed else ()),
-                                      *(("--clock-frames", clock_frames) if clock_frames else ()),
-                                      *(("applied", "supervisor_command") if wall else ())])
+                                      *(("--clock-frames", clock_frames) if clock_frames else ())])
         if foxglove is not None:
             spawn("foxglove", [python, "-m", "windftc.foxglove_bridge", "--scenario", str(scen),
                                "--host", foxglove[0], "--port", str(foxglove[1])])

@@ -128,6 +128,10 @@ class Plan:
         nxt = min(((k // m) + 1) * m for m in ratios)
         return nxt if nxt <= last else last + 1
 
+    def is_sync(self, k: int) -> bool:
+        """Does sample ``k`` read an outside input (a sample its producer steps at)?"""
+        return any(k % m == 0 for m in self._ext_ratios)
+
     def contract_at(self, key: str, k: int) -> bool:
         """Is output ``key`` of sample ``k`` published as a message on its contract topic?"""
         if k % self._ratio[key]:
@@ -260,8 +264,10 @@ class Engine:
     def set_input(self, key: str, values) -> None:
         self.ports[key][:] = values
 
-    def advance(self) -> Tuple[int, Dict[str, np.ndarray], Optional[int]]:
-        """Finish the waiting sample and run to phase A of the next sync sample.
+    def advance(self, until: Optional[int] = None) -> Tuple[int, Dict[str, np.ndarray], Optional[int]]:
+        """Finish the waiting sample and run to phase A of the next sync sample (or of
+        sample ``until``, if sooner: a sample between two sync samples reads no outside
+        input, so stopping inside it changes nothing).
 
         Returns ``(first_row_sample, rows, next_sync)``: the recorded rows (views,
         valid until the next call) of samples ``first_row_sample ..``; ``next_sync``
@@ -269,11 +275,114 @@ class Engine:
         """
         ka = self.at
         kb = self.plan.next_sync(ka, self.last)
-        kb = min(kb, ka + self.MAX_ROWS)
+        kb = min(kb, ka + self.MAX_ROWS, *((until,) if until is not None else ()))
         n = self._run(*self._args(ka, True, kb))
         rows = {k: self._rec[k][:n] for k in self.plan.outputs}
         self.at = kb if kb <= self.last else None
         return ka, rows, self.at
+
+
+class WallPacer:
+    """Wall-clock mode of a container: every sample on its own wall time, on a thread.
+
+    Sample ``k`` is computed at ``start + k dt / realtime_factor`` (the compiled loop
+    one sample per call; it releases the GIL, so the node's executor keeps taking the
+    outside inputs meanwhile).  An outside input (the 100 Hz speed reference and load)
+    is applied from the first sample after it arrives, as a converter's current loop
+    takes a new reference; nothing waits for it.  The clock starts once the graph has
+    answered sample 0, as a lockstep run does.  Counted: each sample's lateness (its
+    start minus its wall time), and per outside input the *missed frames*: sync samples
+    at which the answer to the previous sync sample had not arrived.  Rows are
+    published once per sync interval, phase-A ports (the outside readers' inputs) on
+    the sample itself.
+    """
+
+    def __init__(self, driver):
+        self.d = driver
+        c = driver.container
+        self.period = c.scenario.dt / driver.realtime_factor
+        self.late = np.zeros(c.n_steps + 1)
+        self.missed = {k: 0 for k in c.plan.external}
+        self.finished = False
+        self.error: Optional[str] = None
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._guarded, daemon=True, name="wall-pacer")
+        self._n = 0
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread.is_alive() and self._thread is not threading.current_thread():
+            self._thread.join(timeout=5.0)
+
+    def _guarded(self) -> None:
+        try:
+            self._run()
+        except Exception as exc:  # reported by the node (its executor thread), never lost
+            self.error = f"{type(exc).__name__}: {exc}"
+        finally:
+            self.finished = True
+
+    def _run(self) -> None:
+        d, c = self.d, self.d.container
+        eng, plan = c.engine, c.plan
+        ns_of = (np.rint(c.times * 1e9)).astype(np.int64)
+        ratio = {k: c.schedule.topic_ratio(k) for k in plan.external}
+        eng.start()
+        d._publish_phase_a(0)
+        while not all(c.latest.get(k, (None,))[0] == ns_of[0] for k in plan.external):
+            if self._stop.wait(0.0005):
+                return
+        applied = {k: -1 for k in plan.external}
+        acc = {k: np.empty((Engine.MAX_ROWS, len(TOPICS[k].channels))) for k in plan.outputs}
+        k_acc, n_acc = 0, 0
+        start = time.perf_counter()
+        while eng.at is not None and not self._stop.is_set():
+            k = eng.at
+            for key in plan.external:
+                ns, v = c.latest[key]
+                if ns != applied[key]:
+                    eng.set_input(key, v)
+                    applied[key] = ns
+                if k and k % ratio[key] == 0 and applied[key] < ns_of[k - ratio[key]]:
+                    self.missed[key] += 1
+            _, rows, nxt = eng.advance(until=k + 1)
+            for key, r in rows.items():
+                acc[key][n_acc] = r[0]
+            n_acc += 1
+            if nxt is None or plan.is_sync(nxt) or n_acc == Engine.MAX_ROWS:
+                # a batch starts at a sync sample: its phase A goes out on the sample itself
+                # (the outside readers' inputs), the rest of the batch once it is complete
+                d._publish_rows(k_acc, {key: a[:n_acc] for key, a in acc.items()})
+                d._flush_frames()
+                k_acc, n_acc = k + 1, 0
+                if nxt is not None:
+                    d._publish_phase_a(nxt)
+            if nxt is None:
+                break
+            due = start + nxt * self.period
+            now = time.perf_counter()
+            if now < due:
+                time.sleep(due - now)
+                now = time.perf_counter()
+            self.late[nxt] = now - due
+            self._n = nxt + 1
+            if d.progress and nxt >= d._next_progress:
+                print(f"progress {nxt} {c.n_steps}", flush=True)
+                d._next_progress = (nxt // 1000 + 1) * 1000
+        if d.progress and eng.at is None:
+            print(f"progress {c.n_steps} {c.n_steps}", flush=True)
+
+    def summary(self) -> str:
+        late = self.late[1:self._n] * 1e6
+        if not late.size:
+            return "not started"
+        p50, p99, mx = np.percentile(late, 50), np.percentile(late, 99), late.max()
+        missed = ", ".join(f"{TOPICS[k].name} {n}" for k, n in self.missed.items())
+        return (f"lateness p50 {p50:.0f} / p99 {p99:.0f} / max {mx:.0f} us over {late.size} "
+                f"samples of {self.period * 1e6:.0f} us; missed frames: {missed or 'none'}")
 
 
 # ---------------------------------------------------------------------- ROS side
@@ -367,6 +476,8 @@ class Container:
         self.sets = InputSets(self.plan.external, base_ns, 1,
                               {k: self.schedule.topic_ratio(k) for k in self.plan.external})
         self.inputs = {}
+        #: wall clock: the newest outside input per key, (stamp ns, values)
+        self.latest: Dict[str, Tuple[int, np.ndarray]] = {}
         for key in self.plan.external:
             reader = next(b for b in self.plan.hosted if key in b.reads)
             self.inputs[key] = self.by_name[reader.name].make_input(key, self._on_input,
@@ -391,8 +502,17 @@ class Container:
         if not ok or values is None:
             return
         ns = int(round(t * 1e9))
+        if not self.plant_node.lockstep:  # wall clock: the pacer applies the newest one
+            self.latest[key] = (ns, np.array(values, dtype=np.float64))
+            return
         self.sets.offer(key, ns, values)
         self.plant_node.try_advance()
+
+    def stop(self) -> None:
+        """Stop the wall-clock pacer (if any) before the nodes are destroyed."""
+        pacer = getattr(self.plant_node, "pacer", None)
+        if pacer is not None:
+            pacer.stop()
 
 
 class HostedBlock:
@@ -494,11 +614,14 @@ def _hosted_class():
             self.max_lead = int(p("max_lead_steps", 2000).value)
             self.retransmit_timeout = float(p("retransmit_timeout", 0.03).value)
             self.frame_rows = max(1, int(p("frame_rows", FRAME_ROWS).value))
-            if not bool(p("lockstep", True).value):
+            self.lockstep = bool(p("lockstep", True).value)
+            self.realtime_factor = float(p("realtime_factor", 1.0).value)
+            if not (np.isfinite(self.realtime_factor) and self.realtime_factor > 0):
                 from windftc_interfaces.config import ConfigError
 
-                raise ConfigError(f"node {self.get_name()}", "lockstep",
-                                  "a container runs lockstep only (wall clock: not yet)")
+                raise ConfigError(f"node {self.get_name()}", "realtime_factor",
+                                  f"must be a finite number > 0, not {self.realtime_factor!r}")
+            self.pacer: Optional[WallPacer] = None
             self.clock = ClockOutput(self)
             self.status = string_publisher(self, "run_status")
             self._recorded_k = None
@@ -572,15 +695,28 @@ def _hosted_class():
             self.get_logger().info("graph ready, starting (container: "
                                    f"{', '.join(n.get_name() for n in self.container.nodes)})")
             self.status.publish(string_msg("running"))
+            if not self.lockstep:
+                self.pacer = WallPacer(self)
+                self.create_timer(0.05, self._check_pacer)
+                self.pacer.start()
+                return
             self.container.engine.start()
             self._publish_phase_a(0)
             self.try_advance()
 
-        def _publish_phase_a(self, k: int) -> None:
+        def _check_pacer(self) -> None:
+            if self.pacer is not None and self.pacer.finished and not self.done:
+                if self.pacer.error is not None:
+                    self.get_logger().error(f"wall-clock pacer failed: {self.pacer.error}")
+                    self.container.exit_code = 1
+                self._finish()
+
+        def _publish_phase_a(self, k: int, clock: bool = True) -> None:
             """The sample ``k`` outputs of phase A (and /clock) for the outside readers."""
             c = self.container
             t = float(c.times[k])
-            self.clock.publish(t)  # once per sync sample (framed plant) or per sample
+            if clock:
+                self.clock.publish(t)  # once per sync sample (framed plant) or per sample
             for n in c.nodes:
                 if n.get_name() not in c.plan.phase_a:
                     continue
@@ -591,7 +727,7 @@ def _hosted_class():
 
         def try_advance(self) -> None:
             c = self.container
-            if not self.started or self.done:
+            if not self.started or self.done or not self.lockstep:
                 return
             eng = c.engine
             while eng.at is not None:
@@ -667,7 +803,7 @@ def _hosted_class():
         def _watch(self) -> None:
             """Lockstep: re-send the waiting sample's phase A when nothing moved (a lost message)."""
             c = self.container
-            if not self.started or self.done or c.engine.at is None:
+            if not self.started or self.done or c.engine.at is None or not self.lockstep:
                 return
             if c.engine.at != self._last_seen:
                 self._last_seen, self._stuck = c.engine.at, 0
@@ -683,8 +819,12 @@ def _hosted_class():
             self.done = True
             self._flush_frames(force=True)
             self.status.publish(string_msg(f"done {c.n_steps}"))
-            self.get_logger().info(f"done: {c.n_steps} steps, {self.throttled} waits for the recorder, "
-                                   f"{self.retransmits} re-sends; per sync interval {self.timing()}")
+            if self.pacer is not None:
+                self.get_logger().info(f"done: {c.n_steps} steps, wall clock: {self.pacer.summary()}")
+            else:
+                self.get_logger().info(f"done: {c.n_steps} steps, {self.throttled} waits for the "
+                                       f"recorder, {self.retransmits} re-sends; per sync interval "
+                                       f"{self.timing()}")
             self._done_wall = time.monotonic()
             self.create_timer(0.1, self._shutdown)
 
@@ -706,9 +846,13 @@ def _hosted_class():
         def driver_values(self) -> Dict[str, str]:
             c = self.container
             out = {"step": str(c.engine.at if c.engine.at is not None else c.n_steps),
-                   "steps": str(c.n_steps), "mode": "lockstep (container)",
-                   "throttled by recorder": str(self.throttled), "re-sends": str(self.retransmits),
-                   "per sync interval": self.timing()}
+                   "steps": str(c.n_steps)}
+            if self.pacer is not None:
+                out.update({"mode": "wall clock (container)", "wall clock": self.pacer.summary()})
+            else:
+                out.update({"mode": "lockstep (container)",
+                            "throttled by recorder": str(self.throttled),
+                            "re-sends": str(self.retransmits), "per sync interval": self.timing()})
             if not self.started:
                 out["waiting for"] = "; ".join(self.waiting_for())
             return out
@@ -757,6 +901,8 @@ def main(argv=None) -> int:
         import signal
 
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        if cont is not None:
+            cont.stop()
         for n in (cont.nodes if cont is not None else []):
             try:
                 n.destroy_node()

@@ -10,7 +10,8 @@ from windftc.bench import row, stepping_time
 from windftc.sim import scenario_diagram, simulate
 
 
-def ch6_bench(out: Path, graph: bool = True, graph_seconds: float = 1.0) -> dict:
+def ch6_bench(out: Path, graph: bool = True, graph_seconds: float = 1.0,
+              wall_seconds: float = 60.0) -> dict:
     """Chapter 6 (5 kHz DFIG diagram): real-time factors in-process and through the graph.
 
     In-process: the whole scenario (fused loop, no bag, after a warm-up run).
@@ -53,9 +54,33 @@ def ch6_bench(out: Path, graph: bool = True, graph_seconds: float = 1.0) -> dict
             timing = [ln.split("per sync interval ", 1)[1] for ln in log if "per sync interval " in ln]
             if timing:  # the container's split of one 10 ms interval
                 row("  container, per 100 Hz interval", timing[-1].strip())
-    if graph_seconds > 0:
-        # issue 17's wall-clock row, measured when the container paces to the wall clock
-        row("thesis_ch6_ase: graph --clock wall, 60 s at 5 kHz",
-            "not run: the container steps in lockstep only, and separate processes "
-            "cannot hold a 200 us period", "0 missed 100 Hz frames", False)
+    if graph and wall_seconds > 0:
+        res["wall"] = wall_row(out, wall_seconds)
     return res
+
+
+def wall_row(out: Path, seconds: float) -> dict:
+    """thesis_ch6_ase through the default placement with ``--clock wall``: the container
+    computes each 5 kHz sample on its own wall time; its 'done' line gives the lateness
+    of the samples and the 100 Hz frames the speed loop and aero block missed."""
+    import re
+
+    from windftc.graph import run_graph
+    from windftc.study import params_snapshot as _params
+
+    sc = load_scenario("thesis_ch6_ase").with_overrides(duration=seconds)
+    gdir = out / "bench-graph-ch6-wall"
+    shutil.rmtree(gdir, ignore_errors=True)
+    run_graph(sc, gdir, _params(sc), clock="wall", placement="default",
+              timeout=3 * seconds + 240)
+    log = (gdir / "logs" / "plant.log").read_text()
+    m = re.search(r"lateness p50 (\d+) / p99 (\d+) / max (\d+) us over (\d+) samples", log)
+    frames = re.search(r"missed frames: (.*)$", log, re.M)
+    missed = sum(int(n) for n in re.findall(r" (\d+)(?:,|$)", frames.group(1))) if frames else -1
+    got = {"p50_us": int(m.group(1)), "p99_us": int(m.group(2)), "max_us": int(m.group(3)),
+           "samples": int(m.group(4)), "missed": missed} if m else {}
+    row(f"thesis_ch6_ase: graph --clock wall, {seconds:g} s at 5 kHz (default placement)",
+        f"lateness p50 {got.get('p50_us', '?')} / p99 {got.get('p99_us', '?')} / max "
+        f"{got.get('max_us', '?')} us, {missed} missed 100 Hz frames",
+        "0 missed 100 Hz frames", bool(got) and missed == 0)
+    return got
