@@ -47,9 +47,6 @@ or by ``windftc run --placement default``.
 from __future__ import annotations
 
 import argparse
-import hashlib
-import importlib.util
-import os
 import sys
 import threading
 import time
@@ -59,10 +56,10 @@ import numpy as np
 
 from windftc_interfaces import cdr
 from windftc_interfaces.component import port
-from windftc_interfaces.contract import FRAME_ABOVE_HZ, FRAME_MSG, TOPICS, frame_topic
+from windftc_interfaces.contract import FRAME_ABOVE_HZ, TOPICS, frame_topic
 from windftc_interfaces.diagram import Diagram, Schedule
 
-from .fused import _kernel_ref, cache_dir
+from .fused import _kernel_ref, load_generated
 
 #: Rows a frame gathers before it is published (0.1 s of a 5 kHz port).
 FRAME_ROWS = 500
@@ -200,29 +197,8 @@ def generate_source(plan: Plan, components) -> str:
     return "\n".join(lines)
 
 
-_LOADED: Dict[str, Callable] = {}
-_LOCK = threading.Lock()
-
-
 def compile_container(plan: Plan, components) -> Callable:
-    src = generate_source(plan, components)
-    digest = hashlib.sha1(src.encode()).hexdigest()[:16]
-    with _LOCK:
-        fn = _LOADED.get(digest)
-        if fn is not None:
-            return fn
-        name = f"windftc_container_{digest}"
-        path = cache_dir() / f"{name}.py"
-        if not path.is_file() or path.read_text() != src:
-            tmp = path.with_suffix(f".{os.getpid()}.{threading.get_ident()}.tmp")
-            tmp.write_text(src)
-            os.replace(tmp, path)
-        spec = importlib.util.spec_from_file_location(name, path)
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)  # type: ignore[union-attr]
-        _LOADED[digest] = mod.run
-        return mod.run
+    return load_generated(generate_source(plan, components), "windftc_container")
 
 
 class Engine:

@@ -191,13 +191,18 @@ def base_dt(diagram: Diagram, components: Mapping[str, Component], times: np.nda
 def compile_loop(diagram: Diagram, components: Mapping[str, Component],
                  record: Sequence[str], blocks: Sequence[str] | None = None) -> Callable:
     """The fused ``run`` function (generated, imported, compiled lazily by numba)."""
-    src = generate_source(diagram, components, record, blocks)
+    return load_generated(generate_source(diagram, components, record, blocks), "windftc_fused")
+
+
+def load_generated(src: str, prefix: str) -> Callable:
+    """The ``run`` function of generated source ``src``, written once to the per-machine
+    cache as ``<prefix>_<hash>.py`` (so numba's on-disk cache keys on it) and imported."""
     digest = hashlib.sha1(src.encode()).hexdigest()[:16]
     with _LOCK:
         fn = _LOADED.get(digest)
         if fn is not None:
             return fn
-        name = f"windftc_fused_{digest}"
+        name = f"{prefix}_{digest}"
         path = cache_dir() / f"{name}.py"
         if not path.is_file() or path.read_text() != src:
             # unique per process and thread: other processes may write the same file
