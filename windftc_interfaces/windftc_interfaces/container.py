@@ -116,6 +116,12 @@ class Plan:
         self._reader_ratios = {k: tuple(sorted({schedule.ratio(r) for r in self.outside_readers[k]}))
                                for k in self.outputs}
         self._ext_ratios = tuple(sorted({schedule.topic_ratio(e) for e in self.external}))
+        #: May a sync sample's phase A go out before the rows of the interval it ends?  Only
+        #: if no topic would then carry a stamp before one already sent: /clock comes from
+        #: frames, and every unframed port steps on sync samples only.
+        self.publish_ahead = self.clock_framed and all(
+            k in self.framed or all(self._ratio[k] % m == 0 for m in self._ext_ratios)
+            for k in self.outputs)
 
     def next_sync(self, k: int, last: int) -> int:
         """First sync sample after ``k`` (``last + 1`` if none is left)."""
@@ -286,6 +292,9 @@ class WallPacer:
         self._n = 0
 
     def start(self) -> None:
+        # The executor thread takes the outside answers; with the default 5 ms switch
+        # interval a pacer running late (no sleep) would keep the GIL for 25 samples.
+        sys.setswitchinterval(min(sys.getswitchinterval(), 0.2 * self.period))
         self._thread.start()
 
     def stop(self) -> None:
@@ -331,10 +340,13 @@ class WallPacer:
             if nxt is None or plan.is_sync(nxt) or n_acc == Engine.MAX_ROWS:
                 # a batch starts at a sync sample: its phase A goes out on the sample itself
                 # (the outside readers' inputs), the rest of the batch once it is complete
+                ahead = plan.publish_ahead and nxt is not None
+                if ahead:
+                    d._publish_phase_a(nxt)
                 d._publish_rows(k_acc, {key: a[:n_acc] for key, a in acc.items()})
                 d._flush_frames()
                 k_acc, n_acc = k + 1, 0
-                if nxt is not None:
+                if nxt is not None and not ahead:
                     d._publish_phase_a(nxt)
             if nxt is None:
                 break
@@ -722,9 +734,12 @@ def _hosted_class():
                     eng.set_input(key, v)
                 k0, rows, nxt = eng.advance()
                 w1 = time.perf_counter()
+                ahead = c.plan.publish_ahead and nxt is not None
+                if ahead:  # the outside readers start on the next sample while we publish
+                    self._publish_phase_a(nxt)
                 self._publish_rows(k0, rows)
                 self._flush_frames()
-                if nxt is not None:
+                if nxt is not None and not ahead:
                     self._publish_phase_a(nxt)
                 w2 = time.perf_counter()
                 self._sent_at = w2

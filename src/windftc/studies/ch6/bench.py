@@ -10,19 +10,22 @@ from windftc.bench import row, stepping_time
 from windftc.sim import scenario_diagram, simulate
 
 
-def ch6_bench(out: Path, graph: bool = True, graph_seconds: float = 1.0,
-              wall_seconds: float = 60.0) -> dict:
+#: Simulated seconds through the graph per placement: long enough that start-up and the
+#: first intervals do not dominate the stepping time (the separate placement is ~0.1x).
+GRAPH_SECONDS = {"default": 5.0, "separate": 1.0}
+
+
+def ch6_bench(out: Path, graph: bool = True, wall_seconds: float = 60.0) -> dict:
     """Chapter 6 (5 kHz DFIG diagram): real-time factors in-process and through the graph.
 
     In-process: the whole scenario (fused loop, no bag, after a warm-up run).
-    Graph: the first ``graph_seconds`` of it (lockstep, one process per block,
-    recorded), stepping time from the plant log.  Real time at the current-loop
-    rate means 5000 lockstep samples per wall second (factor >= 1).
+    Graph: the first :data:`GRAPH_SECONDS` of it per placement (lockstep, recorded),
+    stepping time from the plant log.  Real time at the current-loop rate means 5000
+    lockstep samples per wall second (factor >= 1).  Then ``wall_seconds`` of
+    ``--clock wall`` in the default placement (:func:`wall_row`).
     """
     from windftc.graph import run_graph
     from windftc.study import params_snapshot as _params
-
-    graph_seconds = graph_seconds if graph else 0.0
 
     res = {}
     print("\nchapter 6 (DFIG, current loop 5 kHz, speed loop 100 Hz inside it)")
@@ -34,7 +37,8 @@ def ch6_bench(out: Path, graph: bool = True, graph_seconds: float = 1.0,
         row(f"{name}: in-process fused ({sc.duration:g} s)",
              f"{r.wall_time:7.2f} s  {r.realtime_factor:9.1f}x real time "
              f"({r.wall_time / r.steps * 1e6:.2f} us/step)")
-        for placement in (("default", "separate") if graph_seconds > 0 else ()):
+        for placement in (GRAPH_SECONDS if graph else ()):
+            graph_seconds = GRAPH_SECONDS[placement]
             g_sc = sc.with_overrides(duration=graph_seconds)
             gdir = out / f"bench-graph-{name}-{placement}"
             shutil.rmtree(gdir, ignore_errors=True)
