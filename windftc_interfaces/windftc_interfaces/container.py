@@ -377,6 +377,8 @@ class WallPacer:
 
 
 def _rows_of(times: np.ndarray, k0: int, vals: np.ndarray, ratio: int) -> np.ndarray:
+    if ratio == 1:  # a base-rate port: every row (no index arrays)
+        return np.column_stack([times[k0:k0 + len(vals)], vals])
     ks = np.arange(k0, k0 + len(vals))
     m = ks % ratio == 0
     return np.column_stack([times[ks[m]], vals[m]])
@@ -769,6 +771,8 @@ def _hosted_class():
                         if len(fr):
                             self._frame_buf.setdefault(key, []).append(fr)
                             self._frame_rows[key] = self._frame_rows.get(key, 0) + len(fr)
+                    if key in plan.framed and not plan.outside_readers[key]:
+                        continue  # frames only: nobody outside reads its contract topic
                     mask = plan.contract_mask(key, k0, n)
                     if pa:
                         mask[0] = False  # published at its phase A (before the outside inputs)
