@@ -1,4 +1,4 @@
-"""A composed container: several blocks of a placement group in one process (lockstep).
+"""A composed container: several blocks of a placement group in one process.
 
 ROS 2 answers "nodes that must talk faster than a process hop allows" with
 composition: the nodes share one process and hand data over in memory.
@@ -32,6 +32,10 @@ rclpy has no intra-process transport, so the container does it itself:
   so the bag is the bag of a separate-process run, sample for sample.  Its
   contract topic carries the samples an outside reader steps at.  A slower
   port is published one message per sample on its contract topic.
+* **Wall clock** (``-p lockstep:=false``): :class:`WallPacer` computes every
+  sample on its own wall time and applies an outside answer from the first
+  sample after it arrives; it counts each sample's lateness and the missed
+  frames (docs/ros2.md).
 * **The plant** (the container must host it: it drives the run) publishes
   ``/clock``, ``run_status`` and the ``progress`` lines as the plant node does,
   waits for the recorder's ``ready``, and never runs further ahead of the
