@@ -100,7 +100,7 @@ def _responder(node, keys=("cmd_pitch", "cmd_torque")):
 def test_plant_alone_wallclock_and_supervisor_through_the_node(ros):
     node, ex = ros
     proc = start("windftc_plant.plant_node", f"scenario:={GRAPH_60S}", "lockstep:=false",
-                 "duration:=30.0", "diagnostics_period:=0.2")
+                 "duration:=30.0", "diagnostics_period:=0.2", "first_commands_timeout:=0.5")
     try:
         applied = []
         node.create_subscription(JointState, TOPICS["applied"].name, applied.append,
@@ -161,6 +161,56 @@ def test_plant_alone_wallclock_and_supervisor_through_the_node(ros):
             for p in pubs.values():
                 node.destroy_publisher(p)
     assert "waiting for commands on /windftc/cmd/pitch" in out
+    assert "within 0.5 s (first_commands_timeout): starting the clock anyway" in out
+    assert "Traceback" not in out
+
+
+def test_wallclock_clock_starts_once_sample_0_is_answered(ros):
+    """A controller that misses the first two copies of sample 0 (a start under load: a hop
+    not matched yet, a block not ready): the plant re-sends sample 0 and starts its clock on
+    the answer, so the run is armed from its first period; no period runs in the safe state
+    (which feathers the blades and changed every figure of a loaded run).  Read-only node
+    parameters refuse ``ros2 param set``."""
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+
+    node, ex = ros
+    proc = start("windftc_plant.plant_node", f"scenario:={GRAPH_60S}", "lockstep:=false",
+                 "duration:=3.0", "diagnostics_period:=0.2")
+    pubs = {k: node.create_publisher(JointState, TOPICS[k].name, qos_profile(TOPICS[k].qos))
+            for k in ("cmd_pitch", "cmd_torque")}
+    seen = []
+
+    def cb(m):
+        seen.append(stamp(m))
+        if len(seen) > 2:
+            pubs["cmd_pitch"].publish(joint_state(stamp(m), [0.0] * 3, layout("cmd_pitch")))
+            pubs["cmd_torque"].publish(joint_state(stamp(m), [30000.0], layout("cmd_torque")))
+    sub = node.create_subscription(JointState, TOPICS["sensors_raw"].name, cb,
+                                   qos_profile(TOPICS["sensors_raw"].qos))
+    try:
+        applied, diags = [], Diags(node)
+        node.create_subscription(JointState, TOPICS["applied"].name, applied.append,
+                                 qos_profile(TOPICS["applied"].qos))
+        client = node.create_client(SetParameters, "/plant/set_parameters")
+        assert spin_until(ex, lambda: client.service_is_ready(), 60)
+        fut = client.call_async(SetParameters.Request(parameters=[
+            Parameter("realtime_factor", value=2.0).to_parameter_msg()]))
+        assert spin_until(ex, fut.done, 30)
+        res = fut.result().results[0]
+        assert not res.successful and "read-only" in res.reason, res
+        assert spin_until(ex, lambda: proc.poll() is not None, 90), "the plant did not finish"
+        assert spin_until(ex, lambda: len(applied) >= 300, 10), len(applied)
+    finally:
+        out = stop(proc)
+        node.destroy_subscription(sub)
+        for p in pubs.values():
+            node.destroy_publisher(p)
+    assert seen[:3] == [0.0, 0.0, 0.0], seen[:5]  # sample 0 re-sent until answered
+    assert stamp(applied[0]) == 0.0
+    causes = [m.position[APPLIED["cause"]] for m in applied]
+    assert all(m.position[APPLIED["safe"]] == 0.0 for m in applied), causes[:5]
+    assert "the first commands after" in out and "starting the clock" in out, out
     assert "Traceback" not in out
 
 

@@ -69,7 +69,7 @@ class BlockNode(WindftcNode):
         from .diagram import diagram
 
         home = diagram(diagram_name)
-        scenario = self.declare_parameter("scenario", home.default_scenario).value
+        scenario = self.declare_fixed("scenario", home.default_scenario, "scenario name or file")
         sc = load_scenario(scenario)
         self.scenario = sc
         try:
@@ -88,12 +88,14 @@ class BlockNode(WindftcNode):
         base_ns = int(round(float(sc.dt) * 1e9))
         self.ratio = self.schedule.ratio(block_name)
         self.period_ns = self.ratio * base_ns
-        self.max_catch_up = int(self.declare_parameter("max_catch_up", 50).value)
+        self.max_catch_up = int(self.declare_fixed(
+            "max_catch_up", 50, "most missed samples answered at once after a gap in the input"))
         self.warm_up()
         # Output publishers only after the warm-up compiled the kernels: a graph waiting
         # for them (recorder, wall-clock plant) then never starts before the block can answer.
         self.outputs = [VectorOutput(self, k) for k in self.block.outputs]
-        expect = self.declare_parameter("expect_subscribers", [0] * len(self.outputs)).value
+        expect = self.declare_fixed("expect_subscribers", [0] * len(self.outputs),
+                                    "subscribers per output to wait for before the first step")
         self._expect = [int(n) for n in expect] + [0] * (len(self.outputs) - len(expect))
         self._ready = False
         self._stopping = False
@@ -116,7 +118,7 @@ class BlockNode(WindftcNode):
         if hasattr(self.component, "parse_command"):
             self.create_subscription(String, TOPICS["fault_command"].name, self._on_command,
                                      qos_profile(TOPICS["fault_command"].qos))
-        if bool(self.declare_parameter("exit_on_done", True).value):
+        if bool(self.declare_fixed("exit_on_done", True, "exit when the plant says 'done'")):
             self.create_subscription(String, TOPICS["run_status"].name, self._on_status,
                                      qos_profile(TOPICS["run_status"].qos))
         sel = ", ".join(f"{k}={v}" for k, v in self.component.selections().items())

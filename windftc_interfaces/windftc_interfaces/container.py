@@ -408,7 +408,7 @@ def _plant_process(placement: str) -> Tuple[str, ...]:
 
     probe = WindftcNode("windftc_container")  # reads the 'scenario' every hosted node gets
     try:
-        name = probe.declare_parameter("scenario", DEFAULT_SCENARIO).value
+        name = probe.declare_fixed("scenario", DEFAULT_SCENARIO, "scenario name or file")
     finally:
         probe.destroy_node()
     dia = diagram(load_scenario(name).diagram)
@@ -444,7 +444,7 @@ class Container:
         self.nodes: List[HostedBlock] = [first] + [HostedBlock.make(b, sc, self) for b in blocks[1:]]
         for n in self.nodes:  # the plant's 'duration' (as the plant node's): the run's length
             if dia.block(n.get_name()).update_inputs:
-                duration = float(n.declare_parameter("duration", -1.0).value)
+                duration = float(n.declare_fixed("duration", -1.0, "run length (s); <= 0: the scenario's"))
                 if duration > 0:
                     sc = sc.with_overrides(duration=duration)
                     self.scenario = sc
@@ -526,8 +526,8 @@ def _hosted_class():
     from rclpy.parameter import Parameter  # noqa: F401  (rclpy imported)
     from windftc_interfaces.blockparams import BlockParameters
     from windftc_interfaces.rosio import (ClockOutput, VectorInput, VectorOutput, WindftcNode,
-                                          publish_reliably, qos_profile, string_msg,
-                                          string_publisher)
+                                          declare_run_params, publish_reliably, qos_profile,
+                                          string_msg, string_publisher)
 
     class _Hosted(WindftcNode):
         """One hosted block: a node with its parameters, diagnostics and topics."""
@@ -535,7 +535,8 @@ def _hosted_class():
         def __init__(self, name: str, container):
             super().__init__(name)
             self.container = container
-            self.scenario_name = self.declare_parameter("scenario", DEFAULT_SCENARIO).value
+            self.scenario_name = self.declare_fixed("scenario", DEFAULT_SCENARIO,
+                                                    "scenario name or file")
 
         def setup(self, block, sc) -> None:
             self.block = block
@@ -599,17 +600,18 @@ def _hosted_class():
             from std_msgs.msg import String
 
             self._driver = True
-            p = self.declare_parameter
-            self.wait_for_recorder = bool(p("wait_for_recorder", False).value)
+            run = declare_run_params(self)
+            self.wait_for_recorder = bool(run["wait_for_recorder"])
             #: outside subscribers of the plant's first output to wait for (-1: its readers;
             #: 2 when `ros2 bag record` should see the first sample), as the plant node's
-            self.expect_subscribers = int(p("expect_subscribers", -1).value)
-            self.progress = bool(p("progress", False).value)
-            self.max_lead = int(p("max_lead_steps", 2000).value)
-            self.retransmit_timeout = float(p("retransmit_timeout", 0.03).value)
-            self.frame_rows = max(1, int(p("frame_rows", FRAME_ROWS).value))
-            self.lockstep = bool(p("lockstep", True).value)
-            self.realtime_factor = float(p("realtime_factor", 1.0).value)
+            self.expect_subscribers = int(run["expect_subscribers"])
+            self.progress = bool(run["progress"])
+            self.max_lead = int(run["max_lead_steps"])
+            self.retransmit_timeout = float(run["retransmit_timeout"])
+            self.frame_rows = max(1, int(self.declare_fixed(
+                "frame_rows", FRAME_ROWS, "most samples of a fast port per published frame")))
+            self.lockstep = bool(run["lockstep"])
+            self.realtime_factor = float(run["realtime_factor"])
             if not (np.isfinite(self.realtime_factor) and self.realtime_factor > 0):
                 from windftc_interfaces.config import ConfigError
 

@@ -16,7 +16,7 @@ import signal
 import struct
 import sys
 import time
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -436,6 +436,28 @@ class ClockOutput:
         publish_reliably(self.pub, cdr.encode_clock(t))
 
 
+#: The node-level parameters of what steps a run (the plant node, a container's plant block),
+#: read at start only: name -> (default, doc).
+RUN_PARAMS: Dict[str, Tuple[Any, str]] = {
+    "lockstep": (True, "true: step once every command of the sample has arrived (sim time); "
+                 "false: wall clock, a timer steps the plant"),
+    "wait_for_recorder": (False, "start on the recorder's 'ready' and keep within "
+                          "max_lead_steps of what it has written"),
+    "expect_subscribers": (-1, "subscribers of the first output to wait for before the first "
+                           "sample; -1: the mode's default"),
+    "progress": (False, "print 'progress k n' lines on stdout"),
+    "max_lead_steps": (2000, "most samples ahead of what the recorder has written"),
+    "retransmit_timeout": (0.03, "lockstep: re-send a sample after this long without progress (s)"),
+    "realtime_factor": (1.0, "wall clock: simulated seconds per wall-clock second"),
+}
+
+
+def declare_run_params(node: "WindftcNode") -> Dict[str, Any]:
+    """Declare :data:`RUN_PARAMS` on ``node`` (read-only); their values by name."""
+    return {name: node.declare_fixed(name, default, doc)
+            for name, (default, doc) in RUN_PARAMS.items()}
+
+
 class WindftcNode(Node):
     """Base of the windftc nodes: rejection counting and ``/diagnostics``."""
 
@@ -446,9 +468,10 @@ class WindftcNode(Node):
         self.all_vector_inputs: List["VectorInput"] = []
         self._diag_pub = self.create_publisher(DiagnosticArray, TOPICS["diagnostics"].name,
                                                qos_profile(TOPICS["diagnostics"].qos))
-        self.declare_parameter("diagnostics_period", 1.0)
+        self.declare_fixed("diagnostics_period", 1.0, "period of /diagnostics (s); 0: none")
         # Stamps further than this ahead of the last accepted one are rejected (StampGuard).
-        self.max_stamp_jump = float(self.declare_parameter("max_stamp_jump", 1.0).value)
+        self.max_stamp_jump = float(self.declare_fixed(
+            "max_stamp_jump", 1.0, "stamps further ahead of the last accepted one are rejected (s)"))
         period = float(self.get_parameter("diagnostics_period").value)
         self._diag_timer = self.create_timer(period, self.publish_diagnostics) if period > 0 else None
         #: wall time (monotonic) of the last output and of the last accepted input
@@ -457,6 +480,17 @@ class WindftcNode(Node):
         # The first log call of a node costs 17-75 ms (measured, loaded machine); made here,
         # not at the first rejected message, where it made a wall-clock loop miss periods.
         self.get_logger().info(f"node {name} up")
+
+    def declare_fixed(self, name: str, default: Any, doc: str) -> Any:
+        """Declare a node-level parameter that is read at start only; its value.
+
+        Read-only: ``ros2 param set`` is refused with rclpy's reason instead of being
+        accepted and ignored; ``-p`` and parameter files still set it at start.
+        """
+        from rcl_interfaces.msg import ParameterDescriptor
+
+        return self.declare_parameter(name, default, ParameterDescriptor(
+            description=f"{doc} (fixed at start)", read_only=True)).value
 
     def diagnostic_values(self) -> Dict[str, str]:
         """Extra key/values a node reports (override)."""

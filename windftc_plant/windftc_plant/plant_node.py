@@ -14,12 +14,17 @@ doubling on every further re-send of the same step (up to 2 s); downstream
 nodes answer repeats from their cache.
 
 Wall clock (``lockstep:=false``): a timer steps the plant every ``dt /
-realtime_factor`` seconds (HIL style); nothing waits for anything.  A
+realtime_factor`` seconds (HIL style).  The clock starts once sample 0 has
+been answered (the pitch and torque commands, and every other input that has
+a publisher; re-sent meanwhile, as in lockstep), so the loop is closed
+before wall time counts, or after ``first_commands_timeout`` (10 s; 0: at
+once) without an answer; from then on nothing waits for anything.  A
 command that is late or missing is held and counted as a missed period;
 the :mod:`~windftc_plant.supervisor` goes to the safe state (feather, torque
 ramped down) after ``timeout_periods`` (10) missed periods or on overspeed, and
 before the first commands arrive (the plant runs alone, logging what it
-waits for).  After a timeout it re-arms by itself once commands flow again
+waits for).  The node-level parameters are read at start
+(:data:`~windftc_interfaces.rosio.RUN_PARAMS`); ``ros2 param set`` refuses them.  After a timeout it re-arms by itself once commands flow again
 for ``rearm_periods`` (100); after an overspeed or a ``trip``, ``reset`` on
 ``/windftc/supervisor/command`` re-arms it.  What
 was applied, the supervisor state, the command age, the missed periods and
@@ -55,8 +60,8 @@ from windftc_interfaces.config import ConfigError
 from windftc_interfaces.diagram import diagram
 from windftc_interfaces.lockstep import InputSets
 from windftc_interfaces.rosio import (ClockOutput, VectorInput, VectorOutput, WindftcNode,
-                                      declare_schema, qos_profile, spin_node, string_msg,
-                                      string_publisher)
+                                      declare_run_params, declare_schema, qos_profile, spin_node,
+                                      string_msg, string_publisher)
 
 from .supervisor import SCHEMA as SUPERVISOR_SCHEMA
 from .supervisor import Supervisor, age_in_periods
@@ -72,21 +77,25 @@ class PlantNode(WindftcNode):
 
     def __init__(self, **kwargs):
         super().__init__("plant", **kwargs)
-        p = self.declare_parameter
-        scenario = p("scenario", "thesis_ch4").value
-        self.lockstep = bool(p("lockstep", True).value)
-        self.wait_for_recorder = bool(p("wait_for_recorder", False).value)
+        scenario = self.declare_fixed("scenario", "thesis_ch4", "scenario name or file")
+        run = declare_run_params(self)
+        self.lockstep = bool(run["lockstep"])
+        self.wait_for_recorder = bool(run["wait_for_recorder"])
         # -1: the mode's default (1 in lockstep: the injector; 0 in wall-clock: run alone)
-        n = int(p("expect_subscribers", -1).value)
+        n = int(run["expect_subscribers"])
         self.expect_subscribers = n if n >= 0 else (1 if self.lockstep else 0)
-        self.retransmit_timeout = float(p("retransmit_timeout", 0.03).value)
-        self.realtime_factor = float(p("realtime_factor", 1.0).value)
-        self.progress = bool(p("progress", False).value)
+        self.retransmit_timeout = float(run["retransmit_timeout"])
+        self.realtime_factor = float(run["realtime_factor"])
+        self.progress = bool(run["progress"])
         # Back-pressure from the recorder: never run further ahead of what it
         # has written than this (well inside the 10000-sample queues).
-        self.max_lead = int(p("max_lead_steps", 2000).value)
+        self.max_lead = int(run["max_lead_steps"])
+        self.first_commands_timeout = float(self.declare_fixed(
+            "first_commands_timeout", 10.0, "wall clock: how long sample 0 waits for its "
+            "commands (re-sent meanwhile) before the clock starts anyway, in the safe state (s); "
+            "0: start at once"))
         self._recorded_k = None
-        duration = float(p("duration", -1.0).value)
+        duration = float(self.declare_fixed("duration", -1.0, "run length (s); <= 0: the scenario's"))
         sc = load_scenario(scenario)
         if duration > 0:
             sc = sc.with_overrides(duration=duration)
@@ -129,7 +138,8 @@ class PlantNode(WindftcNode):
             vin.guard.widen(self.dt * self._in_ratio[key])
 
         # ------------------------------------------------------- supervisor
-        sup = self.declare_parameter("supervisor", not self.lockstep).value
+        sup = self.declare_fixed("supervisor", not self.lockstep,
+                                 "the supervisor (safe state on a lost controller or overspeed)")
         self._sup_keys = ("cmd_pitch", "cmd_torque")
         self.supervisor = None
         if bool(sup) and all(k in self.in_keys for k in self._sup_keys):
@@ -161,6 +171,7 @@ class PlantNode(WindftcNode):
             self.create_subscription(Clock, TOPICS["recorder_progress"].name, self._on_recorded,
                                      qos_profile(TOPICS["recorder_progress"].qos), raw=True)
         self.started = False
+        self._priming = None  # wall clock: monotonic time sample 0 went out, until its commands came
         self.done = False
         self._last_k_seen = -1
         self._stuck_ticks = 0
@@ -297,9 +308,59 @@ class PlantNode(WindftcNode):
         self.get_logger().info("graph ready, starting")
         self.status.publish(string_msg("running"))
         self._publish_sample()
-        if not self.lockstep:
-            period = self.scenario.dt / max(self.realtime_factor, 1e-6)
-            self.create_timer(period, self._wallclock_step)
+        if not self.lockstep and not self.done:
+            if self.first_commands_timeout > 0:
+                self._priming = time.monotonic()
+                self._prime_gap = self.retransmit_timeout
+                self._prime_next = self._priming + self._prime_gap
+                self._prime_timer = self.create_timer(self.retransmit_timeout, self._prime)
+            else:
+                self._start_clock()
+
+    def _answered(self, key: str) -> bool:
+        t = self._latest_t[key]
+        return t is not None and abs(t - self.plant.t) < 0.5 * self.dt
+
+    def _prime(self) -> None:
+        """Wall clock, before the clock starts: sample 0 waits for its commands, re-sent at
+        doubling intervals as in lockstep, so the loop is closed end to end (every hop
+        discovered, every block ready) before wall time counts.  Without this a start
+        under load ran its first periods in the safe state (blades feathering) and every
+        figure of the run changed with how long the graph took to answer."""
+        if self._priming is None or self.done:
+            return
+        now = time.monotonic()
+        # every input with a publisher (a graph without an injector runs too), and the
+        # supervisor's commands in any case
+        must = self._sup_keys if self.supervisor is not None else ()
+        missing = [self.inputs[k].name for k in self.in_keys if not self._answered(k)]
+        waits = [k for k in self.in_keys if not self._answered(k)
+                 and (k in must or self.inputs[k].sub.get_publisher_count() > 0)]
+        if not waits and len(missing) < len(self.in_keys):
+            self.get_logger().info(f"the first commands after {now - self._priming:.3f} s: "
+                                   "starting the clock")
+            self._start_clock()
+        elif now - self._priming >= self.first_commands_timeout:
+            self.get_logger().warning(
+                f"no {', '.join(missing)} for t={self.plant.t:.2f} s within "
+                f"{self.first_commands_timeout:g} s (first_commands_timeout): starting the clock "
+                "anyway" + (", the supervisor holds the safe state" if self.supervisor else ""))
+            self._start_clock()
+        elif now >= self._prime_next:
+            self.retransmits += 1
+            self._publish_outputs()  # same state -> the same sample again
+            self._prime_gap = min(2.0 * self._prime_gap, MAX_RETRANSMIT_WAIT)
+            self._prime_next = now + self._prime_gap
+
+    def _start_clock(self) -> None:
+        if getattr(self, "_prime_timer", None) is not None:
+            self._prime_timer.cancel()
+        self._priming = None
+        # the wait for sample 0's commands is start-up, not a loop latency
+        self._sample_wall.pop(self.k, None)
+        self._complete_wall.pop(self.k, None)
+        period = self.scenario.dt / max(self.realtime_factor, 1e-6)
+        self.create_timer(period, self._wallclock_step)
 
     def _finish(self) -> None:
         self.done = True
@@ -381,9 +442,10 @@ class PlantNode(WindftcNode):
             if self.lockstep:
                 self._sets.offer(key, ns, values)
                 self._advance()
+            elif self._priming is not None:
+                self._prime()
             elif self.k in self._sample_wall and abs(t - self.plant.t) < 0.5 * self.dt:
-                if all(self._latest_t[k] is not None and abs(self._latest_t[k] - t) < 0.5 * self.dt
-                       for k in self.in_keys):
+                if all(self._answered(k) for k in self.in_keys):
                     self._complete_wall.setdefault(self.k, time.monotonic())
         return cb
 
