@@ -25,7 +25,11 @@ Two drills run the graph differently (:func:`run_loss`, :func:`run_kill`):
   a fraction ``--loss`` (default 0.1).  Lockstep: PASS when the lossy run is bit
   for bit the clean one.  Wall clock: PASS when the supervisor never trips once
   armed and ||P_g - P_g,opt||_2, mean power and RMS speed error are within
-  ``--tolerance`` (default 5 %) of the clean run made just before.
+  ``--tolerance`` (default 5 %) of the clean run made just before.  Both runs
+  are compared only where this machine kept the period: if the clean run
+  missed more than 2 % of its periods, or a scheduling probe beside the lossy
+  run says scheduling alone would, both are made again at half the
+  ``--realtime-factor`` (twice at most; every attempt is printed).
 * ``kill``: SIGKILL of node ``--node`` (a block of the diagram or ``recorder``)
   at sample time ``--at``.  PASS when the run ends within ``--bound`` s (default
   30) of the kill with one error line naming the node and the signal, and the
@@ -332,8 +336,15 @@ def loss_figures(bag: Path) -> Dict[str, float]:
 def run_loss(scenario: str, duration: float, clock: str = "sim", loss: float = 0.1,
              topic: str = "estimates", node: str = "pitch_controller", seed: int = 20,
              bags: Path = Path("bags"), timeout: float = 900.0, tolerance: float = 0.05,
-             plant_params: Optional[dict] = None) -> int:
-    """The ``loss`` drill (see the module docstring); prints the verdict; 0 PASS, 1 FAIL."""
+             plant_params: Optional[dict] = None, slower: int = 2,
+             keep_limit: float = 0.02) -> int:
+    """The ``loss`` drill (see the module docstring); prints the verdict; 0 PASS, 1 FAIL.
+
+    Wall clock: a scheduling probe runs beside each run; when the clean run missed more
+    than ``keep_limit`` of its periods, or the probe says scheduling alone would make the
+    lossy one miss that many, the machine did not keep the period and both runs are made
+    again at half the ``realtime_factor``, at most ``slower`` times.
+    """
     import numpy as np
 
     from windftc_faults.scenario import load_scenario
@@ -341,6 +352,7 @@ def run_loss(scenario: str, duration: float, clock: str = "sim", loss: float = 0
     from windftc_interfaces.diagram import diagram
 
     from .bag import new_run_id, read_run
+    from .jitter import SchedulingProbe
 
     if not (math.isfinite(loss) and 0.0 < loss < 1.0):
         raise ConfigError("command line", "--loss", f"must lie in (0, 1), got {loss!r}")
@@ -358,31 +370,56 @@ def run_loss(scenario: str, duration: float, clock: str = "sim", loss: float = 0
     root = Path(bags) / new_run_id(f"drill-loss-{sc.name}")
     root.mkdir(parents=True, exist_ok=True)
     src, dst = TOPICS[topic].name, f"/windftc_drill/lossy{TOPICS[topic].name}"
-    floor = None
+    factors: List[Optional[float]] = [None]
     if clock == "wall":
-        from .jitter import measure
-
-        rf = float((plant_params or {}).get("realtime_factor", 1.0))
-        floor = measure(2.0, sc.dt / rf)
+        rf0 = float((plant_params or {}).get("realtime_factor", 1.0))
+        factors = [rf0 / 2 ** i for i in range(slower + 1)]
     t0 = time.monotonic()
-    clean, clean_fail = _graph(sc, root / "clean", clock, timeout, plant_params=plant_params)
-    relay = _start_relay(src, dst, loss, seed, topic)
-    try:
-        lossy, lossy_fail = _graph(sc, root / "lossy", clock, timeout, plant_params=plant_params,
-                                   node_args={node: ["-r", f"{src}:={dst}"]})
-    finally:
-        dropped, seen = _stop_relay(relay)
+    for i, rf in enumerate(factors):
+        base = root if i == 0 else root / f"at-{rf:g}x"
+        pp = dict(plant_params or {}, **({"realtime_factor": rf} if rf else {}))
+        floors = {}
+
+        def paced(name, **kw):  # the run, with the scheduling floor beside its steps
+            if not rf:
+                return _graph(sc, base / name, clock, timeout, plant_params=pp, **kw)
+            marks: List[float] = []
+            with SchedulingProbe(sc.dt / rf) as probe:
+                out = _graph(sc, base / name, clock, timeout, plant_params=pp,
+                             progress=lambda k, n: marks.append(time.monotonic()), **kw)
+            if len(marks) > 1:
+                floors[name] = probe.floor(marks[0], marks[-1])
+            return out
+        clean, clean_fail = paced("clean")
+        relay = _start_relay(src, dst, loss, seed, topic)
+        try:
+            lossy, lossy_fail = paced("lossy", node_args={node: ["-r", f"{src}:={dst}"]})
+        finally:
+            dropped, seen = _stop_relay(relay)
+        if rf is None or clean_fail or lossy_fail or i + 1 == len(factors):
+            break
+        # Comparable only if the machine kept the period: a clean run that misses periods,
+        # or a scheduler that would make the lossy one miss them, moves the figures as much
+        # as the loss does (seen on 2 shared cores: 350 of 1000 clean periods missed).
+        missed = loss_figures(base / "clean").get("missed", 0.0) / sc.n_steps
+        beside = floors["lossy"].miss_fraction() if "lossy" in floors else 0.0
+        if missed <= keep_limit and beside <= keep_limit:
+            break
+        print(f"  at realtime_factor {rf:g} this machine did not keep the period (the clean run "
+              f"missed {100 * missed:.1f} % of its periods; scheduling beside the lossy run alone "
+              f"would miss {100 * beside:.1f} %): both runs again at {factors[i + 1]:g}")
     wall = time.monotonic() - t0
-    print(f"drill loss on {sc.name} ({clock} clock, {duration:g} s): {src} -> {node} through a "
+    print(f"drill loss on {sc.name} ({clock} clock, {duration:g} s"
+          + (f", realtime_factor {rf:g}" if rf else "") + f"): {src} -> {node} through a "
           f"relay dropping {100 * loss:g} % (seed {seed}): {dropped} of {seen} dropped")
-    if floor is not None:
-        print(f"  this machine before the runs: {floor}; scheduling alone would miss "
-              f"{100 * floor.miss_fraction():.1f} % of the periods")
+    for name, fl in floors.items():
+        print(f"  this machine beside the {name} run: {fl}; scheduling alone would miss "
+              f"{100 * fl.miss_fraction():.1f} % of the periods")
     for name, fail in (("clean", clean_fail), ("lossy", lossy_fail)):
         print(f"  {name} run: {fail or 'complete'}")
     checks = {"runs complete": not clean_fail and not lossy_fail, "messages dropped": dropped > 0}
     if checks["runs complete"]:
-        a, b = loss_figures(root / "clean"), loss_figures(root / "lossy")
+        a, b = loss_figures(base / "clean"), loss_figures(base / "lossy")
         print(f"  {'figure':<28} {'clean':>14} {'lossy':>14} {'apart':>9}")
         for key, label in (("pg_err_l2", "||P_g - P_g,opt||_2 (W)"), ("mean_power_W", "mean power (W)"),
                            ("omega_g_rms_err_all", "RMS omega_g error (rad/s)"),
@@ -392,7 +429,7 @@ def run_loss(scenario: str, duration: float, clock: str = "sim", loss: float = 0
                 print(f"  {label:<28} {a[key]:>14.6g} {b[key]:>14.6g} "
                       f"{(f'{100 * rel:.3f} %') if key in ('pg_err_l2', 'mean_power_W', 'omega_g_rms_err_all') else '':>9}")
         if clock == "sim":
-            ra, rb = read_run(root / "clean"), read_run(root / "lossy")
+            ra, rb = read_run(base / "clean"), read_run(base / "lossy")
             same = all(np.array_equal(ra.signals[k].values, rb.signals[k].values)
                        for k in ("truth", "cmd_pitch", "cmd_torque"))
             checks["bit-identical to the clean run"] = same
@@ -401,7 +438,7 @@ def run_loss(scenario: str, duration: float, clock: str = "sim", loss: float = 0
             for key in ("pg_err_l2", "mean_power_W", "omega_g_rms_err_all"):
                 checks[f"{key} within {100 * tolerance:g} %"] = \
                     abs(b[key] - a[key]) <= tolerance * abs(a[key])
-    print(f"  bags: {root}/clean, {root}/lossy ({wall:.1f} s wall)")
+    print(f"  bags: {base}/clean, {base}/lossy ({wall:.1f} s wall)")
     return 0 if _verdict(checks) else 1
 
 

@@ -353,63 +353,25 @@ def test_duration_stops_every_node_and_run_status(ros):
                 stop(p)
 
 
-def test_drill_lossy_relay_wallclock_metrics_within_5_percent(tmp_path):
-    """10 % of the estimates dropped on the way to the pitch controller in wall-clock mode:
-    the plant holds the last command for each lost period (counted as missed), the loop stays
-    stable and mean power / RMS speed error stay within 5 % of the clean wall-clock run, with
-    the supervisor's defaults (timeout_periods 10 rides through isolated losses).
+def test_drill_lossy_relay_wallclock_metrics_within_5_percent(tmp_path, capsys):
+    """10 % of the estimates dropped on the way to the pitch controller in wall-clock mode,
+    near rated wind where the pitch works: the plant holds the last command for each lost
+    period (counted as missed), the loop stays stable (never tripped once armed, omega_g
+    below 1.1 x nominal) and ||P_g - P_g,opt||_2, mean power and RMS speed error stay within
+    5 % of the clean wall-clock run, with the supervisor's defaults.
 
-    Both runs are made here, one after the other, under the same load; when a scheduling probe
-    says the machine cannot keep 100 Hz, both run slower than real time (the loss is then
-    still 10 % of the periods, and the load no longer adds misses of its own)."""
+    Both runs are the loss drill's (``windftc drill loss --clock wall``): made one after the
+    other, with a scheduling probe beside each; where this machine did not keep the period
+    (the clean run missed more than 2 % of its periods: 350 of 1000 were seen beside a second
+    suite, which moved the RMS speed error by 6 % with no loss at all), both are made again
+    at half the rate, twice at most."""
     from windftc.bag import read_run
-    from windftc.jitter import SchedulingProbe, measure
-    from windftc.study import params_snapshot as _params
-    from windftc.graph import run_graph
-    from windftc_interfaces.scenario import load_scenario
+    from windftc.drill import run_loss
 
-    sc = load_scenario(GRAPH_60S).with_overrides(duration=10.0)
-    before = measure(2.0, sc.dt)
-    rf = before.realtime_factor(sc.dt)
-    plant = {"realtime_factor": rf}
-    print(f"before the runs: {before}; realtime_factor {rf:g}")
-    marks = []  # the plant's first and last step (its progress lines)
-    with SchedulingProbe(sc.dt / rf) as probe:
-        clean = run_graph(sc, tmp_path / "clean", _params(sc), timeout=600, clock="wall",
-                          plant_params=plant, progress=lambda k, n: marks.append(time.monotonic()))
-    print(f"beside the clean run: {probe.floor(marks[0], marks[-1])}")
-    relay = subprocess.Popen([sys.executable, str(HERE / "lossy_relay.py"), TOPICS["estimates"].name,
-                              "/lossy/estimates", "0.1"], stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True)
-    try:
-        assert relay.stdout.readline().startswith("relaying"), "the relay did not start"
-        marks.clear()
-        with SchedulingProbe(sc.dt / rf) as probe:
-            lossy = run_graph(sc, tmp_path / "lossy", _params(sc), timeout=600, clock="wall",
-                              plant_params=plant, progress=lambda k, n: marks.append(time.monotonic()),
-                              node_args={"pitch_controller": [
-                                  "-r", f"{TOPICS['estimates'].name}:=/lossy/estimates"]})
-        print(f"beside the lossy run: {probe.floor(marks[0], marks[-1])}")
-    finally:
-        relay.send_signal(signal.SIGINT)
-        out, _ = relay.communicate(timeout=20)
-    dropped = int(out.split("dropped ")[1].split()[0])
-    figures = {}
-    for name, r in (("clean", clean), ("lossy", lossy)):
-        run = read_run(r.bag)
-        tr, ap = run.signals["truth"], run.signals["applied"]
-        armed = np.flatnonzero(ap["safe"] == 0.0)
-        assert armed.size and ap["safe"][armed[0]:].max() == 0.0, name  # never tripped once armed
-        w = tr["omega_g"]
-        assert w.max() < 1.1 * 162.0, name
-        figures[name] = {"mean_p": float(tr["p_g"].mean()),
-                         "rms_w": float(np.sqrt(np.mean((w - 162.0) ** 2))),
-                         "missed": int(ap["missed"][-1])}
-    c, ls = figures["clean"], figures["lossy"]
-    dp = abs(ls["mean_p"] - c["mean_p"]) / c["mean_p"]
-    dw = abs(ls["rms_w"] - c["rms_w"]) / c["rms_w"]
-    print(f"wall-clock loss drill: {dropped} estimates dropped, missed periods {c['missed']} clean / "
-          f"{ls['missed']} lossy; mean power {100 * dp:.2f} % apart, RMS speed error "
-          f"{c['rms_w']:.3f} vs {ls['rms_w']:.3f} rad/s ({100 * dw:.2f} %)")
-    assert dropped > 50
-    assert dp < 0.05 and dw < 0.05
+    rc = run_loss(str(GRAPH_60S), 10.0, "wall", loss=0.1, seed=11, bags=tmp_path, timeout=600)
+    out = capsys.readouterr().out
+    print(out)
+    assert rc == 0 and "verdict: PASS" in out, out
+    assert int(out.split("(seed 11): ")[1].split()[0]) > 50  # ~100 of 1000 dropped
+    lossy = Path(out.split("bags: ")[1].split(", ")[1].split(" (")[0])
+    assert read_run(lossy).signals["truth"]["omega_g"].max() < 1.1 * 162.0
