@@ -50,23 +50,6 @@ def test_drill_loss_lockstep_bit_identical(tmp_path, capsys):
     assert dropped > 10, out  # ~30 of 300 with seed 20
 
 
-def test_drill_loss_wallclock_rides_through_with_the_default_timeout(tmp_path, capsys):
-    """10 % loss in wall-clock mode with the supervisor's defaults: never a trip once armed,
-    figures within 5 % of the clean run made just before on the same machine (both slower
-    than real time when a scheduling probe says this machine cannot keep 100 Hz)."""
-    from windftc.drill import run_loss
-    from windftc.jitter import measure
-
-    rf = measure(2.0, 0.01).realtime_factor(0.01)
-    print(f"realtime_factor {rf:g}")
-    rc = run_loss("thesis_ch4", 4.0, "wall", loss=0.1, seed=20, bags=tmp_path, timeout=900,
-                  plant_params={"realtime_factor": rf})
-    out = capsys.readouterr().out
-    print(out)
-    assert rc == 0 and "verdict: PASS" in out, out
-    assert "safe periods once armed                   0              0" in out
-
-
 @pytest.mark.parametrize("clock", ["sim", "wall"])
 def test_drill_kill_pitch_controller(tmp_path, capsys, clock):
     """SIGKILL of the pitch controller at t = 2 s: the run ends within the bound with one line

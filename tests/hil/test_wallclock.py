@@ -358,7 +358,8 @@ def test_drill_lossy_relay_wallclock_metrics_within_5_percent(tmp_path, capsys):
     near rated wind where the pitch works: the plant holds the last command for each lost
     period (counted as missed), the loop stays stable (never tripped once armed, omega_g
     below 1.1 x nominal) and ||P_g - P_g,opt||_2, mean power and RMS speed error stay within
-    5 % of the clean wall-clock run, with the supervisor's defaults.
+    5 % of the clean wall-clock run, with the supervisor's defaults (timeout_periods 10 rides
+    through every isolated loss: no safe period once armed in either run).
 
     Both runs are the loss drill's (``windftc drill loss --clock wall``): made one after the
     other, with a scheduling probe beside each; where this machine did not keep the period
@@ -372,6 +373,7 @@ def test_drill_lossy_relay_wallclock_metrics_within_5_percent(tmp_path, capsys):
     out = capsys.readouterr().out
     print(out)
     assert rc == 0 and "verdict: PASS" in out, out
+    assert "safe periods once armed                   0              0" in out  # rode through
     assert int(out.split("(seed 11): ")[1].split()[0]) > 50  # ~100 of 1000 dropped
     lossy = Path(out.split("bags: ")[1].split(", ")[1].split(" (")[0])
     assert read_run(lossy).signals["truth"]["omega_g"].max() < 1.1 * 162.0
