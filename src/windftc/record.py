@@ -122,6 +122,7 @@ class Recorder(Node):
         self.progress_pub = self.create_publisher(Clock, TOPICS["recorder_progress"].name,
                                                   qos_profile(TOPICS["recorder_progress"].qos))
         self._ready = False
+        self._ready_sent = 0.0
         self.progress_file = Path(bagdir) / PROGRESS_FILE
         self._progress_written = None
         self.create_timer(0.05, self._tick)
@@ -209,6 +210,7 @@ class Recorder(Node):
                     self._matched_at = time.monotonic()
                 elif time.monotonic() - self._matched_at > 0.5:
                     self._ready = True
+                    self._ready_sent = time.monotonic()
                     self.ready_pub.publish(String(data="ready"))
             else:
                 self._matched_at = None
@@ -216,6 +218,11 @@ class Recorder(Node):
                            if sub.get_publisher_count() == 0]
                 self.get_logger().info(f"waiting for a publisher of {', '.join(missing)}",
                                        throttle_duration_sec=5.0)
+        elif not self.last_ns and time.monotonic() - self._ready_sent > 1.0:
+            # Latched, yet a plant waited 4 minutes for it on a loaded machine (its reader
+            # never had the sample): say it again each second until the first sample comes.
+            self._ready_sent = time.monotonic()
+            self.ready_pub.publish(String(data="ready"))
         if self._progress_topics and all(n in self.last_ns for n in self._progress_topics):
             newest = max(self.last_ns[n] for n in self._progress_topics)
             oldest = min(self._covered(n, newest) for n in self._progress_topics)

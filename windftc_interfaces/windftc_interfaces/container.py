@@ -623,9 +623,10 @@ def _hosted_class():
             self._recorded_k = None
             self._recorder_ready = not self.wait_for_recorder
             if self.wait_for_recorder:
-                self.create_subscription(String, TOPICS["recorder_ready"].name,
-                                         lambda m: setattr(self, "_recorder_ready", True),
-                                         qos_profile(TOPICS["recorder_ready"].qos))
+                self._ready_sub = self.create_subscription(
+                    String, TOPICS["recorder_ready"].name,
+                    lambda m: setattr(self, "_recorder_ready", True),
+                    qos_profile(TOPICS["recorder_ready"].qos))
                 self._recorded_k = -1
                 self.create_subscription(Clock, TOPICS["recorder_progress"].name, self._on_recorded,
                                          qos_profile(TOPICS["recorder_progress"].qos), raw=True)
@@ -654,7 +655,8 @@ def _hosted_class():
             c = self.container
             out = []
             if not self._recorder_ready:
-                out.append(f"the recorder's 'ready' on {TOPICS['recorder_ready'].name}")
+                out.append(f"the recorder's 'ready' on {TOPICS['recorder_ready'].name} "
+                           f"({self._ready_sub.get_publisher_count()} publisher(s) matched)")
             rec = int(self.wait_for_recorder)
             for n in c.nodes:
                 for k, o in n.outputs.items():

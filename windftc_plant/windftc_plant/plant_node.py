@@ -165,8 +165,9 @@ class PlantNode(WindftcNode):
 
         self._recorder_ready = not self.wait_for_recorder
         if self.wait_for_recorder:
-            self.create_subscription(String, TOPICS["recorder_ready"].name, self._on_ready,
-                                     qos_profile(TOPICS["recorder_ready"].qos))
+            self._ready_sub = self.create_subscription(
+                String, TOPICS["recorder_ready"].name, self._on_ready,
+                qos_profile(TOPICS["recorder_ready"].qos))
             self._recorded_k = -1
             self.create_subscription(Clock, TOPICS["recorder_progress"].name, self._on_recorded,
                                      qos_profile(TOPICS["recorder_progress"].qos), raw=True)
@@ -280,7 +281,8 @@ class PlantNode(WindftcNode):
         """What the start check still waits for (empty: ready)."""
         out = []
         if not self._recorder_ready:
-            out.append(f"the recorder's 'ready' on {TOPICS['recorder_ready'].name}")
+            out.append(f"the recorder's 'ready' on {TOPICS['recorder_ready'].name} "
+                       f"({self._ready_sub.get_publisher_count()} publisher(s) matched)")
         have = self.out_raw.pub.get_subscription_count()
         if have < self.expect_subscribers:
             out.append(f"{self.expect_subscribers} subscribers of {self.out_raw.pub.topic_name} "
