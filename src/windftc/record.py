@@ -123,6 +123,7 @@ class Recorder(Node):
                                                   qos_profile(TOPICS["recorder_progress"].qos))
         self._ready = False
         self._ready_sent = 0.0
+        self._ready_count = 0
         self.progress_file = Path(bagdir) / PROGRESS_FILE
         self._progress_written = None
         self.create_timer(0.05, self._tick)
@@ -211,6 +212,7 @@ class Recorder(Node):
                 elif time.monotonic() - self._matched_at > 0.5:
                     self._ready = True
                     self._ready_sent = time.monotonic()
+                    self._ready_count = 1
                     self.ready_pub.publish(String(data="ready"))
             else:
                 self._matched_at = None
@@ -222,7 +224,11 @@ class Recorder(Node):
             # Latched, yet a plant waited 4 minutes for it on a loaded machine (its reader
             # never had the sample): say it again each second until the first sample comes.
             self._ready_sent = time.monotonic()
+            self._ready_count += 1
             self.ready_pub.publish(String(data="ready"))
+            self.get_logger().info(f"'ready' said {self._ready_count} times; no sample yet "
+                                   f"({self.ready_pub.get_subscription_count()} readers of it)",
+                                   throttle_duration_sec=5.0)
         if self._progress_topics and all(n in self.last_ns for n in self._progress_topics):
             newest = max(self.last_ns[n] for n in self._progress_topics)
             oldest = min(self._covered(n, newest) for n in self._progress_topics)

@@ -66,8 +66,12 @@ async def _client(port: int, want: tuple, n_each: int, timeout: float) -> dict:
 
 
 def test_live_view_serves_decodable_messages_during_a_run(tmp_path):
+    """A live view of a wall-clock run (20 s of wall time for the client to connect and
+    subscribe: a lockstep run of 20 s, a few seconds of wall time, ended before a client
+    on a loaded machine had its 20 messages, and the server closed)."""
     port = _free_port()
     proc = subprocess.Popen([sys.executable, "-m", "windftc.cli", "run", str(SCENARIO), "--duration", "20",
+                             "--clock", "wall",
                              "--bags", str(tmp_path), "--run-id", "fx", "--foxglove",
                              "--foxglove-port", str(port)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
