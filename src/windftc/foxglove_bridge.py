@@ -41,8 +41,6 @@ class Bridge:
 
         from windftc_interfaces.contract import TOPICS
 
-        self.server = foxglove.start_server(name="windftc", host=host, port=port)
-        self.port = self.server.port
         self.channels: Dict[str, object] = {}
         self.counts: Dict[str, int] = {}
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
@@ -56,6 +54,10 @@ class Bridge:
             cls = _msg_class(t.msg_type)
             stamped = t.msg_type in STAMPED_TYPES
             node.create_subscription(cls, t.name, self._make_cb(t.name, ch, stamped), qos, raw=True)
+        # The server after every channel: a client that connected while channels were still
+        # being created was advertised ids the server then called unknown on 'subscribe'.
+        self.server = foxglove.start_server(name="windftc", host=host, port=port)
+        self.port = self.server.port
 
     def _make_cb(self, name: str, ch, stamped: bool):
         from windftc_interfaces import cdr
