@@ -225,6 +225,10 @@ class Recorder(Node):
             # never had the sample): say it again each second until the first sample comes.
             self._ready_sent = time.monotonic()
             self._ready_count += 1
+            if self._ready_count % 10 == 0:  # a writer announced afresh (the plant also re-subscribes)
+                self.destroy_publisher(self.ready_pub)
+                self.ready_pub = self.create_publisher(String, TOPICS["recorder_ready"].name,
+                                                       qos_profile(TOPICS["recorder_ready"].qos))
             self.ready_pub.publish(String(data="ready"))
             self.get_logger().info(f"'ready' said {self._ready_count} times; no sample yet "
                                    f"({self.ready_pub.get_subscription_count()} readers of it)",

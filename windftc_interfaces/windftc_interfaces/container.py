@@ -525,8 +525,8 @@ def _hosted_class():
         return _CLS[0]
     from rclpy.parameter import Parameter  # noqa: F401  (rclpy imported)
     from windftc_interfaces.blockparams import BlockParameters
-    from windftc_interfaces.rosio import (ClockOutput, VectorInput, VectorOutput, WindftcNode,
-                                          declare_run_params, publish_reliably, qos_profile,
+    from windftc_interfaces.rosio import (ClockOutput, RecorderReady, VectorInput, VectorOutput,
+                                          WindftcNode, declare_run_params, publish_reliably, qos_profile,
                                           string_msg, string_publisher)
 
     class _Hosted(WindftcNode):
@@ -621,12 +621,8 @@ def _hosted_class():
             self.clock = ClockOutput(self)
             self.status = string_publisher(self, "run_status")
             self._recorded_k = None
-            self._recorder_ready = not self.wait_for_recorder
+            self._ready = RecorderReady(self) if self.wait_for_recorder else None
             if self.wait_for_recorder:
-                self._ready_sub = self.create_subscription(
-                    String, TOPICS["recorder_ready"].name,
-                    lambda m: setattr(self, "_recorder_ready", True),
-                    qos_profile(TOPICS["recorder_ready"].qos))
                 self._recorded_k = -1
                 self.create_subscription(Clock, TOPICS["recorder_progress"].name, self._on_recorded,
                                          qos_profile(TOPICS["recorder_progress"].qos), raw=True)
@@ -654,9 +650,9 @@ def _hosted_class():
         def waiting_for(self) -> List[str]:
             c = self.container
             out = []
-            if not self._recorder_ready:
-                out.append(f"the recorder's 'ready' on {TOPICS['recorder_ready'].name} "
-                           f"({self._ready_sub.get_publisher_count()} publisher(s) matched)")
+            ready = self._ready.waiting() if self._ready is not None else ""
+            if ready:
+                out.append(ready)
             rec = int(self.wait_for_recorder)
             for n in c.nodes:
                 for k, o in n.outputs.items():

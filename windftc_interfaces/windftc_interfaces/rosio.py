@@ -436,6 +436,47 @@ class ClockOutput:
         publish_reliably(self.pub, cdr.encode_clock(t))
 
 
+class RecorderReady:
+    """The recorder's latched 'ready', as the node that steps the run waits for it.
+
+    Seen on a loaded machine: the recorder's writer had matched this reader, yet this
+    reader never matched the writer (0 publishers for 200 s, 'ready' said 207 times).
+    So while no publisher is matched, the subscription is made anew every ``every`` s:
+    a new reader is announced afresh, and the latched sample reaches it on matching.
+    """
+
+    def __init__(self, node: Node, every: float = 5.0):
+        self.node, self.every = node, every
+        self.value = False
+        self.resubscribed = 0
+        self._make()
+
+    def _make(self) -> None:
+        from std_msgs.msg import String
+
+        self.sub = self.node.create_subscription(
+            String, TOPICS["recorder_ready"].name, self._on, qos_profile(TOPICS["recorder_ready"].qos))
+        self._since = time.monotonic()
+
+    def _on(self, msg) -> None:
+        self.value = True
+
+    def waiting(self) -> str:
+        """'' once ready; else what is waited for (re-subscribing when it is due)."""
+        if self.value:
+            return ""
+        n = self.sub.get_publisher_count()
+        if n == 0 and time.monotonic() - self._since > self.every:
+            self.node.destroy_subscription(self.sub)
+            self._make()
+            self.resubscribed += 1
+            self.node.get_logger().info(f"no publisher of {TOPICS['recorder_ready'].name} matched "
+                                        f"in {self.every:g} s: subscribed anew "
+                                        f"({self.resubscribed} times)")
+        return (f"the recorder's 'ready' on {TOPICS['recorder_ready'].name} ({n} publisher(s) "
+                f"matched, subscribed {self.resubscribed + 1} times)")
+
+
 #: The node-level parameters of what steps a run (the plant node, a container's plant block),
 #: read at start only: name -> (default, doc).
 RUN_PARAMS: Dict[str, Tuple[Any, str]] = {

@@ -60,7 +60,8 @@ from windftc_interfaces.config import ConfigError
 from windftc_interfaces.diagram import diagram
 from windftc_interfaces.lockstep import InputSets
 from windftc_interfaces.rosio import (ClockOutput, VectorInput, VectorOutput, WindftcNode,
-                                      declare_run_params, declare_schema, qos_profile, spin_node,
+                                      RecorderReady, declare_run_params, declare_schema,
+                                      qos_profile, spin_node,
                                       string_msg, string_publisher)
 
 from .supervisor import SCHEMA as SUPERVISOR_SCHEMA
@@ -163,11 +164,8 @@ class PlantNode(WindftcNode):
         self.latency = []  # seconds, sample published -> its commands received
         self._sup_state = None
 
-        self._recorder_ready = not self.wait_for_recorder
+        self._ready = RecorderReady(self) if self.wait_for_recorder else None
         if self.wait_for_recorder:
-            self._ready_sub = self.create_subscription(
-                String, TOPICS["recorder_ready"].name, self._on_ready,
-                qos_profile(TOPICS["recorder_ready"].qos))
             self._recorded_k = -1
             self.create_subscription(Clock, TOPICS["recorder_progress"].name, self._on_recorded,
                                      qos_profile(TOPICS["recorder_progress"].qos), raw=True)
@@ -231,9 +229,6 @@ class PlantNode(WindftcNode):
         return SetParametersResult(successful=True)
 
     # ----------------------------------------------------------- start/stop
-    def _on_ready(self, msg: String) -> None:
-        self._recorder_ready = True
-
     def _on_sup_cmd(self, msg: String) -> None:
         word = msg.data.strip().lower()
         if word == "reset":
@@ -280,9 +275,9 @@ class PlantNode(WindftcNode):
     def waiting_for(self):
         """What the start check still waits for (empty: ready)."""
         out = []
-        if not self._recorder_ready:
-            out.append(f"the recorder's 'ready' on {TOPICS['recorder_ready'].name} "
-                       f"({self._ready_sub.get_publisher_count()} publisher(s) matched)")
+        ready = self._ready.waiting() if self._ready is not None else ""
+        if ready:
+            out.append(ready)
         have = self.out_raw.pub.get_subscription_count()
         if have < self.expect_subscribers:
             out.append(f"{self.expect_subscribers} subscribers of {self.out_raw.pub.topic_name} "
