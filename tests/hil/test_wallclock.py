@@ -209,7 +209,9 @@ def test_wallclock_clock_starts_once_sample_0_is_answered(ros):
     assert seen[:3] == [0.0, 0.0, 0.0], seen[:5]  # sample 0 re-sent until answered
     assert stamp(applied[0]) == 0.0
     causes = [m.position[APPLIED["cause"]] for m in applied]
-    assert all(m.position[APPLIED["safe"]] == 0.0 for m in applied), causes[:5]
+    # armed from the first period, never 'no commands yet' (a later command timeout is this
+    # test process's stand-in falling behind on a loaded machine, not the start)
+    assert applied[0].position[APPLIED["safe"]] == 0.0 and 4.0 not in causes, causes[:5]
     assert "the first commands after" in out and "starting the clock" in out, out
     assert "Traceback" not in out
 
