@@ -171,6 +171,7 @@ class PlantNode(WindftcNode):
                                      qos_profile(TOPICS["recorder_progress"].qos), raw=True)
         self.started = False
         self._priming = None  # wall clock: monotonic time sample 0 went out, until its commands came
+        self._prime_timer = None
         self.done = False
         self._last_k_seen = -1
         self._stuck_ticks = 0
@@ -350,7 +351,7 @@ class PlantNode(WindftcNode):
             self._prime_next = now + self._prime_gap
 
     def _start_clock(self) -> None:
-        if getattr(self, "_prime_timer", None) is not None:
+        if self._prime_timer is not None:
             self._prime_timer.cancel()
         self._priming = None
         # the wait for sample 0's commands is start-up, not a loop latency
